@@ -1,0 +1,42 @@
+"""doorlog: pure-Python probabilistic logic programming in ProbLog's language.
+
+>>> from doorlog import Program
+>>> Program.from_string("0.4::a. b :- \\\\+ a. query(b).").query()
+{'b': 0.6}
+"""
+
+from doorlog.errors import (
+    CallModeError,
+    DoorlogError,
+    GroundingError,
+    GroundingLimitError,
+    InconsistentEvidenceError,
+    IndirectCallCycleError,
+    InvalidValue,
+    NegativeCycle,
+    NonGroundProbabilisticClause,
+    NonGroundQuery,
+    ParseError,
+    UnknownClause,
+    UnmatchedCharacter,
+)
+from doorlog.grounding.engine import GroundingLimits
+from doorlog.program import Program
+
+__all__ = [
+    "CallModeError",
+    "DoorlogError",
+    "GroundingError",
+    "GroundingLimitError",
+    "GroundingLimits",
+    "InconsistentEvidenceError",
+    "IndirectCallCycleError",
+    "InvalidValue",
+    "NegativeCycle",
+    "NonGroundProbabilisticClause",
+    "NonGroundQuery",
+    "ParseError",
+    "Program",
+    "UnknownClause",
+    "UnmatchedCharacter",
+]

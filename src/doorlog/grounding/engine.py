@@ -1,0 +1,471 @@
+"""Tabled SLD resolution that builds the relevant ground program.
+
+Every call to a user predicate is tabled: a ``Table`` holds the call pattern
+and its answers, each answer an instance of the call with the ground-program
+node that says when it holds.  A clause body is solved left to right as a
+join: all partial solutions of the first goals, extended goal by goal.  So a
+table's answers are complete sets and duplicate derivations collapse into one
+node with several bodies.
+
+No Python recursion grows with the data.  Evaluating a table is a generator
+that *yields* a request whenever it needs the answers of another call; one
+trampoline loop (``_run``) drives the generators from an explicit stack.
+Recursive calls are handled as in Tarjan's SCC algorithm: a call to a table
+still on the stack gets the answers found so far, and the leader of the
+strongly connected set of tables re-runs it until no new answers appear (the
+least fixpoint).  A negated call into an unfinished set is a negative cycle.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Generator
+from dataclasses import dataclass, field
+
+from doorlog.errors import (
+    CallModeError,
+    DoorlogError,
+    GroundingLimitError,
+    InvalidArgumentType,
+    InvalidValue,
+    Location,
+    NegativeCycle,
+    NonGroundProbabilisticClause,
+    UnknownClause,
+)
+from doorlog.grounding.arithmetic import evaluate
+from doorlog.grounding.builtins import BUILTINS
+from doorlog.grounding.clausedb import Clause, ClauseDB, Kind, is_learnable
+from doorlog.grounding.ground_program import GroundProgram
+from doorlog.grounding.unify import Bindings, rename, substitute, unify, variant_key
+from doorlog.terms import Number, Term, Term_, Var, is_ground, make_list
+
+Literals = tuple[int, ...]
+Solution = tuple[Bindings, Literals]
+Answers = list[tuple[Term_, int]]
+"""A table's answers: (instance of the call, literal; 0 when certainly true)."""
+
+CONTROL = {(",", 2), (";", 2), ("->", 2), ("\\+", 1), ("not", 1), ("findall", 3),
+           ("forall", 2), ("true", 0), ("fail", 0), ("false", 0)}
+
+
+@dataclass(frozen=True)
+class GroundingLimits:
+    """Where grounding gives up on a program that would not terminate."""
+
+    max_depth: int = 50_000
+    """Nested calls to distinct goals (e.g. ``p(N) :- M is N+1, p(M)``)."""
+    max_passes: int = 1_000
+    """Fixpoint passes over one recursive set of calls (e.g. ``nat(s(X)) :- nat(X)``)."""
+    max_answers: int = 2_000_000
+    """Answers over all tables."""
+    max_findall_choices: int = 16
+    """Probabilistic answers a findall/3 may enumerate subsets of."""
+
+
+class Status(enum.Enum):
+    NEW = "new"
+    ACTIVE = "on the call stack"
+    EVALUATED = "evaluated, its recursive set unfinished"
+    STALE = "to re-evaluate in the next fixpoint pass"
+    COMPLETE = "complete"
+
+
+@dataclass(eq=False)
+class Table:
+    goal: Term
+    location: Location | None
+    answers: dict[Term_, tuple[Term_, int]] = field(default_factory=dict)
+    status: Status = Status.NEW
+    index: int = -1
+    low: int = -1
+
+
+@dataclass(eq=False)
+class Frame:
+    table: Table
+    steps: Generator
+    negated: bool
+    answers_at_start: int = 0
+    reads_at_start: int = 0
+    passes: int = 0
+
+
+_PUSHED = object()
+
+
+class Grounder:
+    """Grounds calls against a clause database into one shared ``GroundProgram``."""
+
+    def __init__(self, db: ClauseDB, limits: GroundingLimits | None = None):
+        self.db = db
+        self.limits = limits or GroundingLimits()
+        self.program = GroundProgram()
+        self._tables: dict[Term_, Table] = {}
+        self._choices: dict[object, int] = {}
+        self._groups: dict[object, int] = {}
+        self._answer_count = 0
+        self._incomplete_reads = 0
+        self._dfs_counter = 0
+
+    # --- public ----------------------------------------------------------------
+
+    def solve(self, goal: Term) -> Answers:
+        """Every answer to ``goal`` with its literal in ``self.program``."""
+        if type(goal) is Var:
+            raise CallModeError("Cannot solve an unbound goal")
+        table = self._table(goal, getattr(goal, "location", None))
+        if table.status is not Status.COMPLETE:
+            self._run(table)
+        return self._answer_list(table)
+
+    # --- the trampoline ------------------------------------------------------------
+
+    def _table(self, goal: Term, location: Location | None) -> Table:
+        key = variant_key(goal)
+        table = self._tables.get(key)
+        if table is None:
+            table = self._tables[key] = Table(rename(goal, {}), location)
+        return table
+
+    def _run(self, root: Table) -> None:
+        stack: list[Frame] = []
+        tarjan: list[Table] = []
+        self._push(root, False, stack, tarjan)
+        reply = None
+        while stack:
+            frame = stack[-1]
+            try:
+                request = frame.steps.send(reply)
+            except StopIteration:
+                reply = self._finish(frame, stack, tarjan)
+                continue
+            goal, negated = request
+            reply = self._serve(goal, negated, frame, stack, tarjan)
+            if reply is _PUSHED:
+                reply = None
+
+    def _push(self, table: Table, negated: bool, stack: list[Frame], tarjan: list[Table]) -> None:
+        if len(stack) >= self.limits.max_depth:
+            raise GroundingLimitError(
+                f"Grounding exceeded the depth limit of {self.limits.max_depth} nested calls "
+                f"in {table.goal.signature} (calls such as {table.goal} never end)",
+                table.location)
+        table.status = Status.ACTIVE
+        table.index = table.low = self._dfs_counter
+        self._dfs_counter += 1
+        tarjan.append(table)
+        stack.append(Frame(table, self._evaluate(table), negated,
+                           self._answer_count, self._incomplete_reads))
+
+    def _serve(self, goal: Term, negated: bool, frame: Frame, stack, tarjan):
+        """Answer a request for the answers of ``goal``, or push its table."""
+        table = self._table(goal, goal.location)
+        status = table.status
+        if status is Status.COMPLETE:
+            return self._answer_list(table)
+        if status is Status.ACTIVE or status is Status.EVALUATED:
+            if negated:
+                raise self._negative_cycle(table, goal, stack)
+            caller = frame.table
+            caller.low = min(caller.low, table.index)
+            self._incomplete_reads += 1
+            return self._answer_list(table)
+        self._push(table, negated, stack, tarjan)
+        return _PUSHED
+
+    def _finish(self, frame: Frame, stack: list[Frame], tarjan: list[Table]):
+        """A table finished one pass over its clauses: hand its answers back or re-run."""
+        table = frame.table
+        if table.low < table.index:
+            table.status = Status.EVALUATED
+            stack.pop()
+            if frame.negated:
+                raise self._negative_cycle(table, table.goal, stack)
+            caller = stack[-1].table
+            caller.low = min(caller.low, table.low)
+            return self._answer_list(table)
+        changed = self._answer_count != frame.answers_at_start
+        recursive = self._incomplete_reads != frame.reads_at_start
+        if changed and recursive:
+            self._rerun(frame, tarjan)
+            return None
+        while True:
+            member = tarjan.pop()
+            member.status = Status.COMPLETE
+            if member is table:
+                break
+        stack.pop()
+        return self._answer_list(table)
+
+    def _rerun(self, frame: Frame, tarjan: list[Table]) -> None:
+        table = frame.table
+        frame.passes += 1
+        if frame.passes > self.limits.max_passes:
+            raise GroundingLimitError(
+                f"Grounding of {table.goal.signature} did not reach a fixpoint in "
+                f"{self.limits.max_passes} passes (its answers keep growing, as in "
+                f"{self._example_answer(table)}); the program has no finite grounding",
+                table.location)
+        while tarjan[-1] is not table:
+            tarjan.pop().status = Status.STALE
+        frame.answers_at_start = self._answer_count
+        frame.reads_at_start = self._incomplete_reads
+        frame.steps = self._evaluate(table)
+
+    def _example_answer(self, table: Table) -> str:
+        answers = list(table.answers.values())
+        return str(answers[-1][0]) if answers else str(table.goal)
+
+    def _negative_cycle(self, table: Table, goal: Term, stack: list[Frame]) -> NegativeCycle:
+        names = [str(f.table.goal) for f in stack if f.table.index >= table.low]
+        cycle = " -> ".join(names + [str(goal)])
+        return NegativeCycle(f"Negative cycle detected: {goal} depends on its own negation "
+                             f"({cycle})", goal.location or table.location)
+
+    def _answer_list(self, table: Table) -> Answers:
+        certain = self.program.is_certain
+        return [(term, 0 if certain(node) else node) for term, node in table.answers.values()]
+
+    # --- evaluating one table --------------------------------------------------------
+
+    def _evaluate(self, table: Table):
+        goal = table.goal
+        if (goal.functor, goal.arity) in CONTROL or (goal.functor, goal.arity) in BUILTINS:
+            for bindings, lits in (yield from self._solve_goal(goal)):
+                self._add_answer(table, substitute(goal, bindings), lits)
+            return
+        for clause in self.db.matching(goal):
+            head, body, prob, key_vars = rename(clause.template, {}).args
+            bindings: Bindings = {}
+            if not unify(head, goal, bindings):
+                continue
+            for solution, lits in (yield from self._solve_conj(_conjuncts(body), bindings)):
+                answer = substitute(goal, solution)
+                if clause.kind is not Kind.RULE:
+                    choice = self._choice(clause, answer, substitute(prob, solution),
+                                          substitute(key_vars, solution), table.location)
+                    lits = (*lits, choice)
+                self._add_answer(table, answer, lits)
+
+    def _add_answer(self, table: Table, answer: Term_, lits: Literals) -> None:
+        key = answer if is_ground(answer) else variant_key(answer)
+        node = self.program.atom_node(key)
+        self.program.add_body(node, lits)
+        if key not in table.answers:
+            table.answers[key] = (answer, node)
+            self._answer_count += 1
+            if self._answer_count > self.limits.max_answers:
+                raise GroundingLimitError(
+                    f"Grounding exceeded {self.limits.max_answers} answers "
+                    f"(last in {table.goal.signature}: {answer})", table.location)
+
+    def _choice(self, clause: Clause, answer: Term_, prob: Term_, key_vars: Term,
+                location: Location | None) -> int:
+        """The choice node of a probabilistic clause's ground instance."""
+        if clause.kind is Kind.FACT:
+            instance = answer
+        else:
+            instance = key_vars
+        if not is_ground(instance):
+            raise NonGroundProbabilisticClause(
+                "Encountered a non-ground probabilistic clause", location or clause.location)
+        if clause.kind is Kind.AD:
+            group_key = (clause.group, instance)
+            key = (group_key, clause.head_position)
+        else:
+            group_key, key = None, (clause.index, instance)
+        node = self._choices.get(key)
+        if node is None:
+            probability = self._probability(prob, clause)
+            group = None
+            if group_key is not None:
+                group = self._groups.get(group_key)
+                if group is None:
+                    group = self._groups[group_key] = self.program.new_group(clause.location)
+            label = answer if clause.kind is not Kind.PRULE else Term("$choice", (answer,))
+            node = self._choices[key] = self.program.add_choice(probability, label, group,
+                                                               clause)
+        return node
+
+    def _probability(self, prob: Term_, clause: Clause) -> float:
+        if is_learnable(prob):
+            prob = prob.args[0]
+            if type(prob) is Var:
+                raise InvalidValue(
+                    f"A probability is missing: t(_) in {clause.head.signature} is a "
+                    "learnable parameter; learn it first (doorlog learn) or write t(0.5)",
+                    clause.location)
+        value = evaluate(prob, clause.location)
+        if not 0.0 <= value <= 1.0:
+            raise InvalidValue(f"Not a valid probability: '{value}' (must be in [0, 1])",
+                               clause.location)
+        return float(value)
+
+    # --- solving goals -----------------------------------------------------------------
+
+    def _solve_conj(self, goals: list[Term_], bindings: Bindings):
+        partials: list[Solution] = [(bindings, ())]
+        for goal in goals:
+            extended: list[Solution] = []
+            for b, lits in partials:
+                for ext, more in (yield from self._solve_goal(substitute(goal, b))):
+                    extended.append(({**b, **ext} if ext else b, lits + more))
+            partials = extended
+            if not partials:
+                break
+        return partials
+
+    def _solve_goal(self, goal: Term_):
+        """All solutions of one instantiated goal: (new bindings, literals) pairs."""
+        if type(goal) is Var:
+            raise CallModeError("Cannot call an unbound goal", None)
+        if type(goal) is not Term:
+            raise InvalidArgumentType(f"Cannot call a non-callable term: {goal}", None)
+        signature = (goal.functor, goal.arity)
+        if signature in CONTROL:
+            return (yield from self._solve_control(goal, signature))
+        if goal.functor == "call" and goal.arity >= 1:
+            return (yield from self._solve_goal(_add_args(goal)))
+        builtin = BUILTINS.get(signature)
+        if builtin is not None and not goal.quoted:
+            return [(ext, ()) for ext in builtin(goal.args, goal)]
+        if goal.key not in self.db:
+            raise UnknownClause(f"No clauses found for '{goal.signature}'", goal.location)
+        answers = yield (goal, False)
+        return _match_answers(goal, answers)
+
+    def _solve_control(self, goal: Term, signature):
+        name = signature[0]
+        if name == "true":
+            return [({}, ())]
+        if name in ("fail", "false"):
+            return []
+        if name == ",":
+            return (yield from self._solve_conj(_conjuncts(goal), {}))
+        if name == ";":
+            left, right = goal.args
+            if type(left) is Term and left.functor == "->" and left.arity == 2:
+                return (yield from self._if_then_else(*left.args, right, goal.location))
+            return (yield from self._solve_goal(left)) + (yield from self._solve_goal(right))
+        if name == "->":
+            return (yield from self._if_then_else(*goal.args, Term("fail"), goal.location))
+        if name in ("\\+", "not"):
+            return (yield from self._negation(goal.args[0], goal.location))
+        if name == "forall":
+            cond, action = goal.args
+            check = Term(",", (cond, Term("\\+", (action,), location=goal.location)))
+            return (yield from self._negation(check, goal.location))
+        return (yield from self._findall(*goal.args, location=goal.location))
+
+    def _sub_answers(self, goal: Term_, location: Location | None, negated: bool):
+        """The answers of a goal evaluated as a table of its own (for \\+ and findall)."""
+        if type(goal) is Var:
+            raise CallModeError("Cannot call an unbound goal", location)
+        if type(goal) is not Term:
+            raise InvalidArgumentType(f"Cannot call a non-callable term: {goal}", location)
+        if goal.functor == "call" and goal.arity >= 1:
+            goal = _add_args(goal)
+        if goal.location is None:
+            goal = Term(goal.functor, goal.args, goal.quoted, location)
+        if (goal.functor, goal.arity) not in CONTROL and goal.key not in self.db \
+                and (goal.functor, goal.arity) not in BUILTINS:
+            raise UnknownClause(f"No clauses found for '{goal.signature}'", goal.location)
+        return (yield (goal, negated))
+
+    def _negation(self, goal: Term_, location: Location | None):
+        answers = yield from self._sub_answers(goal, location, True)
+        if not answers:
+            return [({}, ())]
+        lits = [lit for _, lit in answers]
+        if 0 in lits:
+            return []
+        return [({}, (-self._disjunction(lits),))]
+
+    def _disjunction(self, lits: list[int]) -> int:
+        """A node true when any of the literals is (the literal itself if only one)."""
+        unique = sorted(set(lits))
+        if len(unique) == 1:
+            return unique[0]
+        node = self.program.atom_node(("$or", tuple(unique)))
+        for lit in unique:
+            self.program.add_body(node, (lit,))
+        return node
+
+    def _if_then_else(self, cond: Term_, then: Term_, otherwise: Term_, location):
+        """Prolog's commit on a deterministic condition; ``(C, T) ; (\\+ C, E)`` otherwise."""
+        solutions = yield from self._solve_goal(cond)
+        if not solutions:
+            return (yield from self._solve_goal(otherwise))
+        if not solutions[0][1]:
+            return (yield from self._solve_conj([then], solutions[0][0]))
+        results = []
+        for bindings, lits in solutions:
+            for b, more in (yield from self._solve_conj([then], bindings)):
+                results.append((b, lits + more))
+        for b, lits in (yield from self._negation(cond, location)):
+            for b2, more in (yield from self._solve_conj([otherwise], b)):
+                results.append((b2, lits + more))
+        return results
+
+    def _findall(self, template: Term_, goal: Term_, result: Term_, location):
+        """A list per possible world: the template of every answer true in it."""
+        answers = yield from self._sub_answers(goal, location, False)
+        items = []
+        for term, lit in answers:
+            b: Bindings = {}
+            unify(goal, rename(term, {}), b)
+            items.append((substitute(template, b), lit))
+        uncertain = [i for i, (_, lit) in enumerate(items) if lit]
+        if len(uncertain) > self.limits.max_findall_choices:
+            raise GroundingLimitError(
+                f"findall/3 over {len(uncertain)} probabilistic answers would need "
+                f"2^{len(uncertain)} result lists (limit {self.limits.max_findall_choices})",
+                location)
+        solutions = []
+        for mask in range(2 ** len(uncertain)):
+            chosen = {i for bit, i in enumerate(uncertain) if mask >> bit & 1}
+            elements = [t for i, (t, lit) in enumerate(items) if not lit or i in chosen]
+            lits = tuple(items[i][1] if i in chosen else -items[i][1] for i in uncertain)
+            b = {}
+            if unify(result, make_list(elements), b):
+                solutions.append((b, lits))
+        return solutions
+
+
+def _conjuncts(body: Term_) -> list[Term_]:
+    goals = []
+    stack = [body]
+    while stack:
+        goal = stack.pop()
+        if type(goal) is Term and goal.functor == "," and goal.arity == 2:
+            stack.append(goal.args[1])
+            stack.append(goal.args[0])
+        elif goal != Term("true"):
+            goals.append(goal)
+    return goals
+
+
+def _add_args(goal: Term) -> Term:
+    """``call(G, A1, ...)`` as the goal G with the extra arguments appended."""
+    target, extra = goal.args[0], goal.args[1:]
+    if type(target) is Var:
+        raise CallModeError("call/N with an unbound goal", goal.location)
+    if type(target) is Number or type(target) is not Term:
+        raise InvalidArgumentType(f"call/N on a non-callable term: {target}", goal.location)
+    return Term(target.functor, target.args + extra, target.quoted,
+                target.location or goal.location)
+
+
+def _match_answers(goal: Term, answers: Answers) -> list[Solution]:
+    results = []
+    for term, lit in answers:
+        if not is_ground(term):
+            term = rename(term, {})
+        ext: Bindings = {}
+        if unify(goal, term, ext):
+            results.append((ext, (lit,) if lit else ()))
+    return results
+
+
+__all__ = ["Grounder", "GroundingLimits", "DoorlogError"]

@@ -1,0 +1,140 @@
+"""The relevant ground program: what grounding hands to knowledge compilation.
+
+A ground program is an AND-OR graph over integer node ids (from 1):
+
+- a *choice* node is a Boolean random variable: an independent probabilistic
+  fact, or one head of an annotated disjunction (then it belongs to a
+  ``ChoiceGroup``, of which exactly one member - or the implicit "none" - is true);
+- an *atom* node is the disjunction of its bodies; a body is a tuple of
+  literals (a conjunction); a literal is a node id, negative for negation.
+
+The empty body is ``TRUE``; an atom without bodies is false.  Atom nodes may
+form cycles (positive ones only: the grounder rejects negative cycles); their
+meaning is the least model in every possible world.
+
+>>> gp = GroundProgram()
+>>> rain = gp.add_choice(0.3, "rain")
+>>> wet = gp.atom_node("wet")
+>>> gp.add_body(wet, (rain,))
+>>> list(gp.bodies[wet])
+[(1,)]
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from doorlog.errors import InvalidValue, Location
+
+TRUE: tuple[int, ...] = ()
+"""The empty conjunction."""
+
+PROBABILITY_SLACK = 1e-9
+"""How far an annotated disjunction may sum above 1 before it is rejected (float noise)."""
+
+
+@dataclass
+class Choice:
+    """A Boolean random variable of the ground program."""
+
+    probability: float
+    label: object
+    """What it stands for (a ground fact, or an AD head), for messages and output."""
+    group: int | None = None
+    """Index of its ``ChoiceGroup`` if it is the head of an annotated disjunction."""
+    source: object = None
+    """The clause it comes from: the learner uses this to tie parameters."""
+
+
+@dataclass
+class ChoiceGroup:
+    """The heads of one ground instance of an annotated disjunction."""
+
+    members: list[int] = field(default_factory=list)
+    location: Location | None = None
+
+    def remainder(self, choices: dict[int, Choice]) -> float:
+        """Probability that none of the reached heads is chosen."""
+        return 1.0 - sum(choices[m].probability for m in self.members)
+
+
+class GroundProgram:
+    """Nodes, bodies and choice groups; built incrementally by the grounder."""
+
+    def __init__(self) -> None:
+        self.choices: dict[int, Choice] = {}
+        self.bodies: dict[int, dict[tuple[int, ...], None]] = {}
+        """Per atom node, its bodies as an insertion-ordered set."""
+        self.atom_labels: dict[int, object] = {}
+        self.groups: list[ChoiceGroup] = []
+        self._atoms: dict[object, int] = {}
+        self._next_id = 1
+
+    def _new_id(self) -> int:
+        node = self._next_id
+        self._next_id += 1
+        return node
+
+    @property
+    def node_count(self) -> int:
+        return self._next_id - 1
+
+    def add_choice(self, probability: float, label: object, group: int | None = None,
+                   source: object = None) -> int:
+        node = self._new_id()
+        self.choices[node] = Choice(probability, label, group, source)
+        if group is not None:
+            self.groups[group].members.append(node)
+        return node
+
+    def new_group(self, location: Location | None = None) -> int:
+        self.groups.append(ChoiceGroup(location=location))
+        return len(self.groups) - 1
+
+    def atom_node(self, key: object) -> int:
+        """The node of a ground atom (or of an auxiliary disjunction), made on first use."""
+        node = self._atoms.get(key)
+        if node is None:
+            node = self._atoms[key] = self._new_id()
+            self.bodies[node] = {}
+            self.atom_labels[node] = key
+        return node
+
+    def find_atom(self, key: object) -> int | None:
+        return self._atoms.get(key)
+
+    def add_body(self, atom: int, body: tuple[int, ...]) -> None:
+        self.bodies[atom].setdefault(body)
+
+    def is_certain(self, atom: int) -> bool:
+        """True if the atom has the empty body, i.e. holds in every world."""
+        return TRUE in self.bodies[atom]
+
+    def check_groups(self) -> None:
+        """Reject annotated disjunctions whose reached heads sum to more than 1."""
+        for group in self.groups:
+            total = sum(self.choices[m].probability for m in group.members)
+            if total > 1.0 + PROBABILITY_SLACK:
+                raise InvalidValue(
+                    f"Annotated disjunction probabilities sum to {total!r}, more than 1",
+                    group.location,
+                )
+
+    def children(self, node: int) -> list[int]:
+        """The nodes a node's definition mentions (the group mates, for a choice)."""
+        if node in self.choices:
+            group = self.choices[node].group
+            return [] if group is None else self.groups[group].members
+        return [abs(lit) for body in self.bodies[node] for lit in body]
+
+    def relevant_nodes(self, roots: list[int]) -> list[int]:
+        """Every node reachable from the roots, in depth-first discovery order."""
+        seen: dict[int, None] = {}
+        stack = list(reversed(roots))
+        while stack:
+            node = stack.pop()
+            if node in seen:
+                continue
+            seen[node] = None
+            stack.extend(reversed([c for c in self.children(node) if c not in seen]))
+        return list(seen)

@@ -1,0 +1,549 @@
+"""Reduced ordered BDDs with complement edges: the inner loop of exact inference.
+
+A :class:`BDD` manager owns every node.  Nodes are plain ints, so the engine can
+store them in lists, dicts and numpy arrays without wrappers:
+
+- a node id is ``2 * index + c``: ``index`` points into three parallel lists
+  (variable, low child, high child) and ``c`` is the *complement bit*;
+- index 0 is the single terminal, so ``false == 0`` and ``true == 1``;
+- negation flips the bit (``u ^ 1``): it is O(1) and a function and its negation
+  share all their nodes, which halves the table;
+- canonical form: the low child of a stored node is never complemented (``mk``
+  moves the bit to the parent), so every Boolean function has exactly one id.
+
+Variables are levels: ``add_var`` declares the next one below all earlier ones,
+so the caller chooses the order by the order of declaration.
+
+Every operation and traversal uses an explicit stack, never Python recursion, so
+BDDs over thousands of variables are fine.  AND (and OR through De Morgan) and
+ITE share one bounded computed table, cleared when it grows past ``cache_limit``
+(checked between top-level operations) or on :meth:`BDD.clear_cache`.  Nodes are
+never freed: use a fresh manager per query if memory matters.
+
+>>> bdd = BDD()
+>>> x, y = bdd.var(bdd.add_var("x")), bdd.var(bdd.add_var("y"))
+>>> f = bdd.apply_or(x, y)
+>>> f == bdd.negate(bdd.apply_and(bdd.negate(x), bdd.negate(y)))
+True
+>>> bdd.apply_or(f, bdd.negate(f)) == bdd.true
+True
+>>> bdd.sat_count(f, 2), bdd.wmc(f, [(0.7, 0.3), (0.6, 0.4)])
+(3, 0.58)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
+
+from doorlog.kc import bdd_walk, bdd_wmc
+
+FALSE = 0
+TRUE = 1
+DEFAULT_CACHE_LIMIT = 1 << 20
+
+_BINARY_OPS = {"and", "or", "xor", "equiv", "implies", "nand", "nor"}
+
+
+class BDD:
+    """A manager of reduced ordered BDD nodes (see the module docstring).
+
+    >>> bdd = BDD()
+    >>> a = bdd.var(bdd.add_var())
+    >>> bdd.apply_and(a, bdd.true) == a, bdd.apply_and(a, bdd.negate(a))
+    (True, 0)
+    """
+
+    def __init__(self, cache_limit: int = DEFAULT_CACHE_LIMIT) -> None:
+        # Index 0 is the terminal; its "variable" is the level below all variables
+        # (kept equal to the number of variables so level arithmetic works).
+        self._var: list[int] = [0]
+        self._lo: list[int] = [FALSE]
+        self._hi: list[int] = [FALSE]
+        self._unique: dict[tuple[int, int, int], int] = {}
+        self._and_cache: dict[tuple[int, int], int] = {}
+        self._ite_cache: dict[tuple[int, int, int], int] = {}
+        self._names: list[str] = []
+        self._var_nodes: list[int] = []
+        self.cache_limit = cache_limit
+        self._hits = 0
+        self._misses = 0
+
+    # ------------------------------------------------------------------ variables
+
+    true = TRUE
+    false = FALSE
+
+    @property
+    def num_vars(self) -> int:
+        """Number of declared variables (also the level of the terminal)."""
+        return len(self._names)
+
+    def add_var(self, name: str | None = None) -> int:
+        """Declare a new variable below all existing ones and return its index.
+
+        >>> bdd = BDD()
+        >>> bdd.add_var("rain"), bdd.add_var()
+        (0, 1)
+        >>> bdd.var_name(1)
+        'x1'
+        """
+        index = len(self._names)
+        self._names.append(f"x{index}" if name is None else name)
+        self._var[0] = index + 1
+        self._var_nodes.append(self._mk(index, FALSE, TRUE))
+        return index
+
+    def var(self, index: int) -> int:
+        """The node of the positive literal of variable ``index``."""
+        return self._var_nodes[index]
+
+    def var_name(self, index: int) -> str:
+        """The name given to variable ``index`` (``x<i>`` by default)."""
+        return self._names[index]
+
+    # ---------------------------------------------------------------- inspection
+
+    def level(self, u: int) -> int:
+        """Variable tested at the root of ``u`` (``num_vars`` for constants)."""
+        return self._var[u >> 1]
+
+    def low(self, u: int) -> int:
+        """Cofactor of ``u`` with its top variable false."""
+        return self._lo[u >> 1] ^ (u & 1)
+
+    def high(self, u: int) -> int:
+        """Cofactor of ``u`` with its top variable true."""
+        return self._hi[u >> 1] ^ (u & 1)
+
+    def succ(self, u: int) -> tuple[int, int, int]:
+        """``(level, low, high)`` of ``u``, as in the ``dd`` package."""
+        i, c = u >> 1, u & 1
+        return self._var[i], self._lo[i] ^ c, self._hi[i] ^ c
+
+    def _mk(self, v: int, lo: int, hi: int) -> int:
+        """The unique node ``v ? hi : lo`` (reduced, low edge regular)."""
+        if lo == hi:
+            return lo
+        neg = lo & 1
+        if neg:
+            lo ^= 1
+            hi ^= 1
+        key = (v, lo, hi)
+        idx = self._unique.get(key)
+        if idx is None:
+            idx = len(self._var)
+            self._var.append(v)
+            self._lo.append(lo)
+            self._hi.append(hi)
+            self._unique[key] = idx
+        return (idx << 1) | neg
+
+    # ---------------------------------------------------------------- operations
+
+    def negate(self, u: int) -> int:
+        """``NOT u`` in O(1): flip the complement bit.
+
+        >>> BDD().negate(BDD.true) == BDD.false
+        True
+        """
+        return u ^ 1
+
+    def apply_and(self, f: int, g: int) -> int:
+        """``f AND g`` by iterative Shannon expansion over a cached stack machine.
+
+        The stack holds two kinds of frame: ``(f, g)`` still to solve, and
+        ``(~v, key)`` meaning "pop the low and high results, build the node at
+        level ``v`` and cache it under ``key``".  Depth is never Python's.
+        """
+        if f > g:
+            f, g = g, f
+        if f <= 1:
+            return FALSE if f == FALSE else g
+        if f == g:
+            return f
+        if f ^ 1 == g:
+            return FALSE
+        cache = self._and_cache
+        if len(cache) > self.cache_limit:
+            self.clear_cache()
+        var, lo_, hi_, unique = self._var, self._lo, self._hi, self._unique
+        hits = misses = 0
+        stack = [(f, g)]
+        push, pop = stack.append, stack.pop
+        results: list[int] = []
+        emit, take = results.append, results.pop
+        while stack:
+            f, g = pop()
+            if f < 0:
+                hi = take()
+                lo = take()
+                if lo == hi:
+                    r = lo
+                else:
+                    neg = lo & 1
+                    key = (~f, lo ^ neg, hi ^ neg)
+                    idx = unique.get(key)
+                    if idx is None:
+                        idx = len(var)
+                        var.append(~f)
+                        lo_.append(lo ^ neg)
+                        hi_.append(hi ^ neg)
+                        unique[key] = idx
+                    r = (idx << 1) | neg
+                cache[g] = r
+                emit(r)
+                continue
+            if f > g:
+                f, g = g, f
+            if f <= 1:
+                emit(FALSE if f == FALSE else g)
+                continue
+            if f == g:
+                emit(f)
+                continue
+            if f ^ 1 == g:
+                emit(FALSE)
+                continue
+            key = (f, g)
+            r = cache.get(key)
+            if r is not None:
+                hits += 1
+                emit(r)
+                continue
+            misses += 1
+            i = f >> 1
+            j = g >> 1
+            vf = var[i]
+            vg = var[j]
+            if vf <= vg:
+                v = vf
+                c = f & 1
+                f0 = lo_[i] ^ c
+                f1 = hi_[i] ^ c
+            else:
+                v = vg
+                f0 = f1 = f
+            if vg <= vf:
+                c = g & 1
+                g0 = lo_[j] ^ c
+                g1 = hi_[j] ^ c
+            else:
+                g0 = g1 = g
+            push((~v, key))
+            push((f1, g1))
+            push((f0, g0))
+        self._hits += hits
+        self._misses += misses
+        return results[0]
+
+    def apply_or(self, f: int, g: int) -> int:
+        """``f OR g`` as ``NOT (NOT f AND NOT g)``: shares AND's cache."""
+        return self.apply_and(f ^ 1, g ^ 1) ^ 1
+
+    def apply_xor(self, f: int, g: int) -> int:
+        """``f XOR g`` as ``ite(f, NOT g, g)``."""
+        return self.ite(f, g ^ 1, g)
+
+    def apply_equiv(self, f: int, g: int) -> int:
+        """``f <-> g``: the negation of XOR."""
+        return self.ite(f, g, g ^ 1)
+
+    def apply_implies(self, f: int, g: int) -> int:
+        """``f -> g`` as ``NOT (f AND NOT g)``."""
+        return self.apply_and(f, g ^ 1) ^ 1
+
+    def apply(self, op: str, u: int, v: int | None = None, w: int | None = None) -> int:
+        """Dispatch by name, ``dd`` style: ``not``, binary ops, or ``ite``.
+
+        >>> bdd = BDD(); a = bdd.var(bdd.add_var())
+        >>> bdd.apply("xor", a, a), bdd.apply("not", bdd.false)
+        (0, 1)
+        """
+        if op in ("not", "!", "~"):
+            return u ^ 1
+        if op == "ite":
+            if v is None or w is None:
+                raise ValueError("ite needs three operands")
+            return self.ite(u, v, w)
+        if op not in _BINARY_OPS or v is None:
+            raise ValueError(f"unknown operator or missing operand: {op!r}")
+        if op == "and":
+            return self.apply_and(u, v)
+        if op == "or":
+            return self.apply_or(u, v)
+        if op == "xor":
+            return self.apply_xor(u, v)
+        if op == "equiv":
+            return self.apply_equiv(u, v)
+        if op == "implies":
+            return self.apply_implies(u, v)
+        if op == "nand":
+            return self.apply_and(u, v) ^ 1
+        return self.apply_or(u, v) ^ 1
+
+    def ite(self, f: int, g: int, h: int) -> int:
+        """``(f AND g) OR (NOT f AND h)``, iteratively with normalised triples.
+
+        Normalisation (``f`` and ``g`` regular, the output complement carried in
+        the frame) lets equivalent calls share one cache entry.
+
+        >>> bdd = BDD(); a, b = bdd.var(bdd.add_var()), bdd.var(bdd.add_var())
+        >>> bdd.ite(a, b, bdd.false) == bdd.apply_and(a, b)
+        True
+        """
+        cache = self._ite_cache
+        if len(cache) > self.cache_limit:
+            self.clear_cache()
+        var, lo_, hi_, unique = self._var, self._lo, self._hi, self._unique
+        hits = misses = 0
+        stack: list[tuple[int, Any, int]] = [(f, g, h)]
+        push, pop = stack.append, stack.pop
+        results: list[int] = []
+        emit, take = results.append, results.pop
+        while stack:
+            f, g, h = pop()
+            if f < 0:  # build frame (~v, key, output complement)
+                hi = take()
+                lo = take()
+                if lo == hi:
+                    r = lo
+                else:
+                    neg = lo & 1
+                    key = (~f, lo ^ neg, hi ^ neg)
+                    idx = unique.get(key)
+                    if idx is None:
+                        idx = len(var)
+                        var.append(~f)
+                        lo_.append(lo ^ neg)
+                        hi_.append(hi ^ neg)
+                        unique[key] = idx
+                    r = (idx << 1) | neg
+                cache[g] = r
+                emit(r ^ h)
+                continue
+            if f <= 1:
+                emit(g if f == TRUE else h)
+                continue
+            if g == f:
+                g = TRUE
+            elif g == f ^ 1:
+                g = FALSE
+            if h == f:
+                h = FALSE
+            elif h == f ^ 1:
+                h = TRUE
+            if g == h:
+                emit(g)
+                continue
+            if g <= 1 and h <= 1:  # (g, h) is (1, 0) or (0, 1)
+                emit(f if g == TRUE else f ^ 1)
+                continue
+            if f & 1:
+                f ^= 1
+                g, h = h, g
+            neg = g & 1
+            if neg:
+                g ^= 1
+                h ^= 1
+            key = (f, g, h)
+            r = cache.get(key)
+            if r is not None:
+                hits += 1
+                emit(r ^ neg)
+                continue
+            misses += 1
+            i, j, k = f >> 1, g >> 1, h >> 1
+            v = var[i]
+            if var[j] < v:
+                v = var[j]
+            if var[k] < v:
+                v = var[k]
+            if var[i] == v:
+                f0, f1 = lo_[i], hi_[i]
+            else:
+                f0 = f1 = f
+            if var[j] == v:
+                g0, g1 = lo_[j], hi_[j]
+            else:
+                g0 = g1 = g
+            if var[k] == v:
+                c = h & 1
+                h0, h1 = lo_[k] ^ c, hi_[k] ^ c
+            else:
+                h0 = h1 = h
+            push((~v, key, neg))
+            push((f1, g1, h1))
+            push((f0, g0, h0))
+        self._hits += hits
+        self._misses += misses
+        return results[0]
+
+    def conjoin(self, nodes: Iterable[int]) -> int:
+        """AND of many operands, combined pairwise in a balanced tree.
+
+        Balancing keeps intermediate BDDs small for independent operands (a
+        left fold over a chain re-walks the whole chain at every step).
+
+        >>> bdd = BDD(); xs = [bdd.var(bdd.add_var()) for _ in range(4)]
+        >>> bdd.sat_count(bdd.conjoin(xs), 4), bdd.conjoin([])
+        (1, 1)
+        """
+        return self._balanced(list(nodes), self.apply_and, TRUE)
+
+    def disjoin(self, nodes: Iterable[int]) -> int:
+        """OR of many operands, balanced like :meth:`conjoin`."""
+        return self._balanced([u ^ 1 for u in nodes], self.apply_and, TRUE) ^ 1
+
+    @staticmethod
+    def _balanced(items: list[int], op: Any, unit: int) -> int:
+        """Fold ``items`` with ``op`` pairwise, stopping early at FALSE."""
+        if not items:
+            return unit
+        while len(items) > 1:
+            nxt = [op(items[i], items[i + 1]) for i in range(0, len(items) - 1, 2)]
+            if len(items) % 2:
+                nxt.append(items[-1])
+            if FALSE in nxt:
+                return FALSE
+            items = nxt
+        return items[0]
+
+    def restrict(self, u: int, values: Mapping[int, bool]) -> int:
+        """Cofactor: substitute constants for the variables in ``values``.
+
+        >>> bdd = BDD(); a, b = bdd.var(bdd.add_var()), bdd.var(bdd.add_var())
+        >>> bdd.restrict(bdd.apply_and(a, b), {0: True}) == b
+        True
+        """
+        return bdd_walk.restrict(self._var, self._lo, self._hi, self._mk, u, values)
+
+    # ---------------------------------------------------------------- traversals
+
+    def evaluate(self, u: int, assignment: Sequence[bool]) -> bool:
+        """Value of ``u`` under ``assignment[i]`` for variable ``i`` (one path).
+
+        >>> bdd = BDD(); a = bdd.var(bdd.add_var())
+        >>> bdd.evaluate(a, [True]), bdd.evaluate(bdd.negate(a), [True])
+        (True, False)
+        """
+        var, lo_, hi_ = self._var, self._lo, self._hi
+        while u > 1:
+            i = u >> 1
+            u = (hi_[i] if assignment[var[i]] else lo_[i]) ^ (u & 1)
+        return u == TRUE
+
+    def support(self, u: int) -> set[int]:
+        """Variables that ``u`` depends on.
+
+        >>> bdd = BDD(); a, b = bdd.var(bdd.add_var()), bdd.var(bdd.add_var())
+        >>> sorted(bdd.support(bdd.apply_or(a, b))), bdd.support(bdd.true)
+        ([0, 1], set())
+        """
+        var = self._var
+        return {var[i] for i in bdd_walk.reachable(self._lo, self._hi, [u]) if i}
+
+    def node_count(self, roots: Iterable[int]) -> int:
+        """Distinct nodes reachable from ``roots``, the terminal included.
+
+        A function and its negation share all nodes (complement edges).
+
+        >>> bdd = BDD(); a = bdd.var(bdd.add_var())
+        >>> bdd.node_count([a, bdd.negate(a)]), bdd.node_count([bdd.true])
+        (2, 1)
+        """
+        return len(bdd_walk.reachable(self._lo, self._hi, roots))
+
+    def sat_count(self, u: int, nvars: int | None = None) -> int:
+        """Exact number of models of ``u`` over variables ``0 .. nvars - 1``.
+
+        ``nvars`` defaults to all declared variables and must cover the support.
+
+        >>> bdd = BDD(); a = bdd.var(bdd.add_var()); _ = bdd.add_var()
+        >>> bdd.sat_count(a), bdd.sat_count(a, 1)
+        (2, 1)
+        """
+        n = self.num_vars if nvars is None else nvars
+        if u > 1 and max(self.support(u)) >= n:
+            raise ValueError("nvars does not cover the support of u")
+        return bdd_wmc.count_models(self._var, self._lo, self._hi, u, n)
+
+    # ----------------------------------------------------------- weighted counts
+
+    def wmc(self, u: int, weights: Any) -> float:
+        """Weighted model count of ``u`` over ALL declared variables.
+
+        ``weights[i] = (w_false, w_true)``; a variable outside the support adds
+        the factor ``w_false + w_true`` (not assumed to be 1).
+
+        >>> bdd = BDD(); a = bdd.var(bdd.add_var()); _ = bdd.add_var()
+        >>> bdd.wmc(a, [(1.0, 0.5), (1.0, 2.0)])
+        1.5
+        """
+        return self.wmc_many([u], weights)[0]
+
+    def wmc_many(self, roots: Sequence[int], weights: Any) -> list[float]:
+        """:meth:`wmc` of several roots in one pass over their shared nodes."""
+        w0, w1 = self._split_weights(weights)
+        return bdd_wmc.wmc_many(self._var, self._lo, self._hi, list(roots), w0, w1)
+
+    def marginals(self, u: int, weights: Any) -> tuple[float, list[float]]:
+        """``(wmc(u), [wmc(u AND x_i) for each variable i])`` in two passes.
+
+        >>> bdd = BDD(); a, b = bdd.var(bdd.add_var()), bdd.var(bdd.add_var())
+        >>> bdd.marginals(bdd.apply_or(a, b), [(0.5, 0.5), (0.5, 0.5)])
+        (0.75, [0.5, 0.5])
+        """
+        total, _, grad_true = self.gradient(u, weights)
+        w1 = self._split_weights(weights)[1]
+        return total, [w * g for w, g in zip(w1, grad_true, strict=True)]
+
+    def gradient(self, u: int, weights: Any) -> tuple[float, list[float], list[float]]:
+        """``(wmc(u), dW/dw_false, dW/dw_true)``: one upward, one downward pass.
+
+        No division is used, so zero weights give exact derivatives.
+        """
+        w0, w1 = self._split_weights(weights)
+        return bdd_wmc.gradient(self._var, self._lo, self._hi, u, w0, w1)
+
+    def _split_weights(self, weights: Any) -> tuple[list[float], list[float]]:
+        """Two float lists (w_false, w_true) over exactly the declared variables."""
+        n = self.num_vars
+        if len(weights) < n:
+            raise ValueError(f"weights cover {len(weights)} of {n} variables")
+        tolist = getattr(weights, "tolist", None)
+        rows = tolist() if tolist is not None else weights
+        w0 = [float(rows[i][0]) for i in range(n)]
+        w1 = [float(rows[i][1]) for i in range(n)]
+        return w0, w1
+
+    # ---------------------------------------------------------- housekeeping
+
+    def clear_cache(self) -> None:
+        """Empty the computed tables (the unique table, i.e. all nodes, stays)."""
+        self._and_cache.clear()
+        self._ite_cache.clear()
+
+    def stats(self) -> dict[str, int]:
+        """Table sizes and computed-table hit/miss counters since creation."""
+        return {
+            "nodes": len(self._var),
+            "vars": self.num_vars,
+            "cache_size": len(self._and_cache) + len(self._ite_cache),
+            "cache_limit": self.cache_limit,
+            "cache_hits": self._hits,
+            "cache_misses": self._misses,
+        }
+
+    def to_dot(self, roots: Sequence[int], names: Sequence[str] | None = None) -> str:
+        """Graphviz text for ``roots`` (labelled by ``names`` if given).
+
+        Low edges are dashed, high edges solid; a complemented edge into a
+        decision node is dotted with an ``odot`` head.  Two terminal boxes are
+        drawn for readability, although only one is stored.
+
+        >>> bdd = BDD(); a = bdd.var(bdd.add_var("a"))
+        >>> "a" in bdd.to_dot([a], ["f"]) and "digraph" in bdd.to_dot([a])
+        True
+        """
+        return bdd_walk.to_dot(self._var, self._lo, self._hi, self._names, list(roots), names)

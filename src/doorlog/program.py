@@ -1,0 +1,122 @@
+"""``Program``: the Python entry point, from program text to probabilities.
+
+>>> p = Program.from_string("0.3::rain. 0.6::wind. storm :- rain, wind. query(storm).")
+>>> round(p.query()["storm"], 6)
+0.18
+>>> p.query(["rain"], evidence={"storm": True})
+{'rain': 1.0}
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+
+from doorlog.errors import DoorlogError, NonGroundQuery
+from doorlog.grounding.clausedb import ClauseDB, load_clauses, read_source
+from doorlog.grounding.engine import Grounder, GroundingLimits
+from doorlog.inference import Observation, conditional_probabilities
+from doorlog.parser import parse_program, parse_term
+from doorlog.terms import Term, Term_, Var, is_ground
+
+QueryLike = str | Term
+EVIDENCE_VALUES = {"true": True, "false": False}
+
+
+class Program:
+    """A parsed and loaded ProbLog program, ready to answer queries."""
+
+    def __init__(self, db: ClauseDB, name: str = "<string>"):
+        self.db = db
+        self.name = name
+
+    @classmethod
+    def from_string(cls, text: str, folder: str | Path | None = None,
+                    name: str | None = None) -> Program:
+        db = ClauseDB()
+        load_clauses(db, parse_program(text, name), Path(folder) if folder else None)
+        return cls(db, name or "<string>")
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> Program:
+        path = Path(path)
+        db = ClauseDB()
+        db.loaded.add(path.resolve())
+        load_clauses(db, parse_program(read_source(path), str(path)), path.resolve().parent)
+        return cls(db, str(path))
+
+    def query(
+        self,
+        queries: Iterable[QueryLike] | None = None,
+        evidence: Mapping[QueryLike, bool] | None = None,
+        knowledge: str = "bdd",
+        limits: GroundingLimits | None = None,
+    ) -> dict[str, float]:
+        """P(query | evidence) for every ground answer of every query.
+
+        ``queries`` defaults to the program's ``query/1`` facts; ``evidence``
+        adds to its ``evidence/1,2`` facts.  Keys are atoms as ProbLog prints them.
+        """
+        grounder = Grounder(self.db, limits)
+        observed = self._program_evidence(grounder) + [
+            (_as_term(atom), bool(value)) for atom, value in (evidence or {}).items()]
+        observations = [_observe(grounder, atom, value) for atom, value in observed]
+        false_atoms = {o.name for o in observations if not o.value}
+        terms = self._program_queries(grounder) if queries is None else [
+            _as_term(q) for q in queries]
+        literals: dict[str, int | None] = {}
+        for term in terms:
+            literals.update(_query_literals(grounder, term, false_atoms))
+        grounder.program.check_groups()
+        return conditional_probabilities(grounder.program, literals, observations, knowledge)
+
+    def _program_queries(self, grounder: Grounder) -> list[Term_]:
+        if ("query", 1) not in self.db:
+            return []
+        return [answer.args[0] for answer, _ in grounder.solve(Term("query", (Var("Q"),)))]
+
+    def _program_evidence(self, grounder: Grounder) -> list[tuple[Term_, bool]]:
+        found = []
+        if ("evidence", 1) in self.db:
+            for answer, _ in grounder.solve(Term("evidence", (Var("E"),))):
+                atom = answer.args[0]
+                negated = type(atom) is Term and atom.functor in ("\\+", "not") \
+                    and atom.arity == 1
+                found.append((atom.args[0], False) if negated else (atom, True))
+        if ("evidence", 2) in self.db:
+            for answer, _ in grounder.solve(Term("evidence", (Var("E"), Var("V")))):
+                atom, value = answer.args
+                if str(value) not in EVIDENCE_VALUES:
+                    raise DoorlogError(f"Evidence value must be true or false, not {value}",
+                                       getattr(value, "location", None) or atom.location)
+                found.append((atom, EVIDENCE_VALUES[str(value)]))
+        return found
+
+
+def _as_term(query: QueryLike) -> Term_:
+    return parse_term(query) if isinstance(query, str) else query
+
+
+def _observe(grounder: Grounder, atom: Term_, value: bool) -> Observation:
+    if not is_ground(atom):
+        raise NonGroundQuery(f"Evidence atom {atom} is not ground",
+                             getattr(atom, "location", None))
+    answers = grounder.solve(atom)
+    return Observation(str(atom), answers[0][1] if answers else None, value)
+
+
+def _query_literals(grounder: Grounder, query: Term_, false_atoms: set[str]):
+    """Literals of a query's ground answers (ground queries always get an entry)."""
+    answers = grounder.solve(query)
+    if is_ground(query):
+        return {str(query): answers[0][1] if answers else None}
+    found = {}
+    for answer, lit in answers:
+        if not is_ground(answer):
+            raise NonGroundQuery(
+                f"Query term still contains variables after grounding for query {answer}",
+                getattr(query, "location", None))
+        name = str(answer)
+        if name not in false_atoms:
+            found[name] = lit
+    return found or {str(query): None}

@@ -1,0 +1,169 @@
+"""End-to-end inference on small programs with hand-computed answers.
+
+These cover the language without the shared ProbLog corpus: facts, rules,
+annotated disjunctions, evidence, negation, cycles, builtins, findall, lists.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from doorlog import (
+    CallModeError,
+    GroundingLimitError,
+    GroundingLimits,
+    InconsistentEvidenceError,
+    InvalidValue,
+    NegativeCycle,
+    NonGroundProbabilisticClause,
+    Program,
+    UnknownClause,
+)
+
+
+def run(text: str, **kwargs) -> dict[str, float]:
+    return Program.from_string(text).query(**kwargs)
+
+
+def approx(expected: dict[str, float]):
+    return pytest.approx(expected, abs=1e-12)
+
+
+CASES = {
+    "facts and rules": (
+        "0.3::rain. 0.6::wind. storm :- rain, wind. bad :- rain. bad :- wind. "
+        "query(storm). query(bad).",
+        {"storm": 0.18, "bad": 1 - 0.7 * 0.4},
+    ),
+    "repeated facts are independent": ("0.3::a. 0.3::a. query(a).", {"a": 0.51}),
+    "probabilistic rule": ("0.5::on. 0.9::lit :- on. query(lit).", {"lit": 0.45}),
+    "annotated disjunction": (
+        "0.2::c(red); 0.5::c(green). warm :- c(red). warm :- c(green). both :- c(red), c(green). "
+        "query(c(_)). query(warm). query(both).",
+        {"c(red)": 0.2, "c(green)": 0.5, "warm": 0.7, "both": 0.0},
+    ),
+    "AD with body": (
+        "0.7::p. 0.6::l(on); 0.4::l(off) :- p. query(l(on)).", {"l(on)": 0.42}),
+    "evidence": (
+        "0.3::b. 0.2::q. 0.9::s :- b. 0.4::s :- q. evidence(s, true). query(b).",
+        {"b": 0.3 * (0.9 + 0.1 * 0.2 * 0.4) / (1 - (1 - 0.27) * (1 - 0.08))},
+    ),
+    "negation": ("0.4::a. b :- \\+ a. c :- \\+ \\+ a. query(b). query(c).",
+                 {"b": 0.6, "c": 0.4}),
+    "negation of a non-ground call": (
+        "0.4::f(1). 0.5::f(2). none :- \\+ f(_). query(none).", {"none": 0.3}),
+    "cycle": (
+        "0.5::e(a,b). 0.5::e(b,a). 0.5::e(b,c). p(X,Y) :- e(X,Y). p(X,Y) :- e(X,Z), p(Z,Y). "
+        "query(p(a,c)). query(p(a,a)).",
+        {"p(a,c)": 0.25, "p(a,a)": 0.25},
+    ),
+    "mutual recursion": (
+        "0.3::sa. 0.4::sb. a :- sa. a :- b. b :- sb. b :- a. query(a).",
+        {"a": 1 - 0.7 * 0.6},
+    ),
+    "arithmetic": (
+        "v(X) :- X is -7 // 2 + 17 mod 5. w(X) :- X is 9 / 3. query(v(_)). query(w(_)).",
+        {"v(-2)": 1.0, "w(3.0)": 1.0},
+    ),
+    "between and findall": (
+        "n(L) :- findall(X, between(1, 3, X), L). query(n(_)).", {"n([1, 2, 3])": 1.0}),
+    "findall over probabilistic answers": (
+        "0.3::on(a). 0.4::on(b). c(a). c(b). ons(L) :- findall(X, (c(X), on(X)), L). "
+        "query(ons(_)).",
+        {"ons([a, b])": 0.12, "ons([a])": 0.18, "ons([b])": 0.28, "ons([])": 0.42},
+    ),
+    "lists library": (
+        ":- use_module(library(lists)). 0.5::p(b). m :- member(X, [a, b]), p(X). "
+        "r(R) :- reverse([1, 2, 3], R). query(m). query(r(_)).",
+        {"m": 0.5, "r([3, 2, 1])": 1.0},
+    ),
+    "if-then-else": (
+        "x(1). t(Y) :- (x(1) -> Y = yes ; Y = no). query(t(_)).", {"t(yes)": 1.0}),
+    "disjunction in a body": (
+        "0.3::a. 0.4::b. 0.5::c. x :- (a ; b), c. query(x).", {"x": (1 - 0.7 * 0.6) * 0.5}),
+    "quoted atoms": (
+        "0.4::seen('Front Door'). p(plain). z :- p('plain'). query(seen(_)). query(z).",
+        {"seen('Front Door')": 0.4, "z": 0.0},
+    ),
+    "deep deterministic recursion": (
+        "c(0) :- leaf. c(N) :- N > 0, M is N - 1, c(M). 0.42::leaf. query(c(3000)).",
+        {"c(3000)": 0.42},
+    ),
+    "evidence-false answers are left out of open queries": (
+        "0.3::s(a). 0.4::s(b). t(X) :- s(X). evidence(t(b), false). query(t(_)).",
+        {"t(a)": 0.3},
+    ),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_case(name: str) -> None:
+    text, expected = CASES[name]
+    assert run(text) == approx(expected)
+
+
+def test_query_and_evidence_from_python() -> None:
+    program = Program.from_string("0.3::a. 0.5::b. c :- a. c :- b.")
+    assert program.query(["a", "c"], evidence={"b": False}) == approx({"a": 0.3, "c": 0.3})
+
+
+def test_ten_thousand_long_chain() -> None:
+    text = "c(0) :- leaf. c(N) :- N > 0, M is N - 1, c(M). 0.5::leaf. query(c(10000))."
+    assert run(text) == approx({"c(10000)": 0.5})
+
+
+def test_grid_cycle_matches_enumeration() -> None:
+    # 2x2 grid, edges both ways: reach(0,3) by brute force over 8 edges.
+    import itertools
+
+    edges = [(0, 1, 0.6), (1, 0, 0.4), (0, 2, 0.6), (2, 0, 0.4),
+             (1, 3, 0.6), (3, 1, 0.4), (2, 3, 0.6), (3, 2, 0.4)]
+    text = " ".join(f"{p}::e({a},{b})." for a, b, p in edges)
+    text += " path(X,Y) :- e(X,Y). path(X,Y) :- e(X,Z), path(Z,Y). query(path(0,3))."
+    total = 0.0
+    for world in itertools.product([0, 1], repeat=len(edges)):
+        weight = 1.0
+        reach = {0}
+        for on, (a, b, p) in zip(world, edges, strict=True):
+            weight *= p if on else 1 - p
+        changed = True
+        while changed:
+            changed = False
+            for on, (a, b, _) in zip(world, edges, strict=True):
+                if on and a in reach and b not in reach:
+                    reach.add(b)
+                    changed = True
+        total += weight * (3 in reach)
+    assert run(text) == approx({"path(0,3)": total})
+
+
+ERRORS = {
+    "unknown predicate": ("b :- undefined(1). query(b).", UnknownClause),
+    "non-ground probabilistic fact": ("0.5::f(X). query(f(_)).", NonGroundProbabilisticClause),
+    "probability over 1": ("1.5::a. query(a).", InvalidValue),
+    "AD over 1": ("0.6::m(a); 0.7::m(b). query(m(a)). query(m(b)).", InvalidValue),
+    "negative cycle": ("0.5::a. b :- a, \\+ c. c :- \\+ b. query(b).", NegativeCycle),
+    "inconsistent evidence": ("0.4::a. b :- a, \\+ a. evidence(b). query(a).",
+                              InconsistentEvidenceError),
+    "unbound arithmetic": ("0.5::a. v(Z) :- a, Z is Y + 1. query(v(_)).", CallModeError),
+    "missing learnable probability": ("t(_)::a. query(a).", InvalidValue),
+}
+
+
+@pytest.mark.parametrize("name", sorted(ERRORS))
+def test_error(name: str) -> None:
+    text, error = ERRORS[name]
+    with pytest.raises(error):
+        run(text)
+
+
+def test_non_terminating_grounding_stops_with_a_clear_error() -> None:
+    text = "nat(0). nat(s(X)) :- nat(X). query(nat(_))."
+    with pytest.raises(GroundingLimitError, match="nat/1"):
+        Program.from_string(text).query(limits=GroundingLimits(max_passes=200))
+
+
+def test_unbounded_call_depth_stops_with_a_clear_error() -> None:
+    text = "p(N) :- M is N + 1, p(M). query(p(0))."
+    with pytest.raises(GroundingLimitError, match="p/1"):
+        Program.from_string(text).query(limits=GroundingLimits(max_depth=2000))
