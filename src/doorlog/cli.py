@@ -17,26 +17,34 @@ from doorlog.program import Program
 
 
 def format_probability(value: float) -> str:
-    """ProbLog's text format for a probability: 8 significant digits."""
-    return f"{value:.8g}"
+    """ProbLog's text format for a probability: 8 significant digits, padded to 10."""
+    return f"{value:.8g}".ljust(10)
 
 
 def format_results(results: dict[str, float]) -> str:
-    """ProbLog's text layout: atoms right-aligned, ``:``, a tab, the probability."""
+    """ProbLog's text layout: atoms right-aligned and sorted, ``:``, a tab, the value."""
     if not results:
-        return ""
+        return "\n"
     width = max(len(name) for name in results)
     lines = [f"{name:>{width}}:\t{format_probability(p)}"
              for name, p in sorted(results.items())]
     return "\n".join(lines) + "\n"
 
 
+def format_prolog(results: dict[str, float]) -> str:
+    """ProbLog's ``--format prolog``: full precision, in query order."""
+    return "".join(f"problog_result({name}, {p!r}).\n" for name, p in results.items())
+
+
 def _query(args: argparse.Namespace) -> int:
     results = Program.from_file(args.file).query(knowledge=args.knowledge)
     if args.format == "json":
-        sys.stdout.write(json.dumps(dict(sorted(results.items())), indent=1) + "\n")
+        output = json.dumps(dict(sorted(results.items())), indent=1) + "\n"
+    elif args.format == "prolog":
+        output = format_prolog(results)
     else:
-        sys.stdout.write(format_results(results))
+        output = format_results(results)
+    sys.stdout.write(output)
     return 0
 
 
@@ -48,7 +56,7 @@ def _parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", required=True)
     query = commands.add_parser("query", help="probabilities of a program's queries")
     query.add_argument("file", help="ProbLog program (.pl)")
-    query.add_argument("--format", choices=("text", "json"), default="text")
+    query.add_argument("--format", choices=("text", "json", "prolog"), default="text")
     query.add_argument("--knowledge", "-k", choices=sorted(COMPILERS), default="bdd",
                        help="knowledge compiler (default: bdd)")
     query.set_defaults(run=_query)

@@ -12,9 +12,10 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
-from doorlog.errors import DoorlogError, NonGroundQuery
+from doorlog.errors import DoorlogError, NonGroundQuery, UnknownClause
+from doorlog.grounding.builtins import BUILTINS
 from doorlog.grounding.clausedb import ClauseDB, load_clauses, read_source
-from doorlog.grounding.engine import Grounder, GroundingLimits
+from doorlog.grounding.engine import CONTROL, Grounder, GroundingLimits
 from doorlog.inference import Observation, conditional_probabilities
 from doorlog.parser import parse_program, parse_term
 from doorlog.terms import Term, Term_, Var, is_ground
@@ -61,13 +62,15 @@ class Program:
         observed = self._program_evidence(grounder) + [
             (_as_term(atom), bool(value)) for atom, value in (evidence or {}).items()]
         observations = [_observe(grounder, atom, value) for atom, value in observed]
-        false_atoms = {o.name for o in observations if not o.value}
         terms = self._program_queries(grounder) if queries is None else [
             _as_term(q) for q in queries]
-        literals: dict[str, int | None] = {}
-        for term in terms:
-            literals.update(_query_literals(grounder, term, false_atoms))
+        answers = [_query_answers(grounder, self.db, term) for term in terms]
         grounder.program.check_groups()
+        dropped = grounder.program.forced_false(
+            [o.literal if o.value else -o.literal for o in observations if o.literal])
+        literals: dict[str, int | None] = {}
+        for term, found in zip(terms, answers, strict=True):
+            literals.update(_open_query_filter(term, found, dropped))
         return conditional_probabilities(grounder.program, literals, observations, knowledge)
 
     def _program_queries(self, grounder: Grounder) -> list[Term_]:
@@ -97,26 +100,39 @@ def _as_term(query: QueryLike) -> Term_:
     return parse_term(query) if isinstance(query, str) else query
 
 
+def _check_defined(db: ClauseDB, atom: Term_) -> None:
+    """Queries and evidence on predicates without any clause are errors, as in ProbLog."""
+    signature = (getattr(atom, "functor", None), getattr(atom, "arity", None))
+    if type(atom) is Term and atom.key not in db and signature not in BUILTINS \
+            and signature not in CONTROL:
+        raise UnknownClause(f"No clauses found for '{atom.signature}'", atom.location)
+
+
 def _observe(grounder: Grounder, atom: Term_, value: bool) -> Observation:
     if not is_ground(atom):
         raise NonGroundQuery(f"Evidence atom {atom} is not ground",
                              getattr(atom, "location", None))
+    _check_defined(grounder.db, atom)
     answers = grounder.solve(atom)
     return Observation(str(atom), answers[0][1] if answers else None, value)
 
 
-def _query_literals(grounder: Grounder, query: Term_, false_atoms: set[str]):
-    """Literals of a query's ground answers (ground queries always get an entry)."""
-    answers = grounder.solve(query)
-    if is_ground(query):
-        return {str(query): answers[0][1] if answers else None}
-    found = {}
-    for answer, lit in answers:
+def _query_answers(grounder: Grounder, db: ClauseDB, query: Term_) -> list[tuple[str, int]]:
+    """(printed atom, literal) of every ground answer to a query."""
+    _check_defined(db, query)
+    found = []
+    for answer, lit in grounder.solve(query):
         if not is_ground(answer):
             raise NonGroundQuery(
                 f"Query term still contains variables after grounding for query {answer}",
                 getattr(query, "location", None))
-        name = str(answer)
-        if name not in false_atoms:
-            found[name] = lit
-    return found or {str(query): None}
+        found.append((str(answer), lit))
+    return found
+
+
+def _open_query_filter(query: Term_, answers: list[tuple[str, int]], dropped: set[int]):
+    """A ground query always gets an entry; an open one loses answers the evidence falsifies."""
+    if is_ground(query):
+        return {str(query): answers[0][1] if answers else None}
+    kept = {name: lit for name, lit in answers if not (lit and lit in dropped)}
+    return kept or {str(query): None}

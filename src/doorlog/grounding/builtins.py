@@ -32,7 +32,8 @@ from doorlog.terms import (
     make_list,
 )
 
-Builtin = Callable[[tuple[Term_, ...], Term], Iterable[Bindings]]
+Args = tuple[Term_, ...]
+Builtin = Callable[[Args, Term], Iterable[Bindings]]
 BUILTINS: dict[tuple[str, int], Builtin] = {}
 
 
@@ -49,10 +50,6 @@ def builtin(name: str, arity: int) -> Callable[[Builtin], Builtin]:
 # --- argument modes (ProbLog's check_mode) ------------------------------------------
 
 
-def _tail(term: Term_) -> Term_:
-    return list_items(term)[1]
-
-
 def _is_int(t: Term_) -> bool:
     return type(t) is Number and type(t.value) is int
 
@@ -65,12 +62,8 @@ def _is_list(t: Term_) -> bool:
     """ProbLog's notion of a list: ``[]``, or cells ending in ``[]`` or a variable."""
     if t == NIL:
         return True
-    tail = _tail(t)
+    tail = list_items(t)[1]
     return tail is not t and (type(tail) is Var or tail == NIL)
-
-
-def _is_order(t: Term_) -> bool:
-    return _is_atom(t) and t.functor in ("<", "=", ">")
 
 
 # code -> (name in messages, test); ProbLog's 'I' is the same as 'i' here.
@@ -80,9 +73,9 @@ _MODES: dict[str, tuple[str, Callable[[Term_], bool]]] = {
     "n": ("nonvar", lambda t: type(t) is not Var),
     "a": ("atom", _is_atom),
     "N": ("number", lambda t: type(t) is Number),
-    "L": ("fixed_list", lambda t: _tail(t) == NIL),
+    "L": ("fixed_list", lambda t: list_items(t)[1] == NIL),
     "l": ("list", _is_list),
-    "<": ("compare", _is_order),
+    "<": ("compare", lambda t: _is_atom(t) and t.functor in ("<", "=", ">")),
     "g": ("ground", is_ground),
     "*": ("any", lambda t: True),
 }
@@ -95,11 +88,11 @@ def _could_fit(t: Term_, code: str) -> bool:
     if code == "v":
         return False
     if code in "Ll":
-        return type(_tail(t)) is Var
+        return type(list_items(t)[1]) is Var
     return type(t) is Var
 
 
-def check_mode(args: tuple[Term_, ...], modes: list[str], goal: Term) -> int:
+def check_mode(args: Args, modes: list[str], goal: Term) -> int:
     """The index of the first mode (a string of ``_MODES`` codes) that ``args`` fit.
 
     As in ProbLog, a call that fits no mode is an error, not a failure; it is a
@@ -158,7 +151,8 @@ BUILTINS[("@>=", 2)] = _order_test(lambda c: c >= 0)
 
 
 @builtin("compare", 3)
-def compare(args, goal):
+def compare(args: Args, goal: Term) -> Iterator[Bindings]:
+    """``compare(Order, A, B)``; Order must be unbound or one of ``<`` ``=`` ``>``."""
     order, a, b = args
     check_mode(args, ["<**", "v**"], goal)
     symbol = {-1: "<", 0: "=", 1: ">"}[compare_terms(a, b)]
@@ -212,7 +206,8 @@ def _name_atom(term: Term_) -> Term_:
 
 
 @builtin("=..", 2)
-def univ(args, goal):
+def univ(args: Args, goal: Term) -> Iterator[Bindings]:
+    """``T =.. L``; as in ProbLog, ``X =.. [T]`` gives ``X = T`` for any T."""
     term, parts = args
     if check_mode(args, ["vL", "nv", "nl"], goal) > 0:
         rest = term.args if type(term) is Term else ()
@@ -229,7 +224,8 @@ def univ(args, goal):
 
 
 @builtin("functor", 3)
-def functor(args, goal):
+def functor(args: Args, goal: Term) -> Iterator[Bindings]:
+    """``functor(T, Name, Arity)``; building T also accepts a number or string with arity 0."""
     term, name, arity = args
     if type(term) is not Var:
         return unified((name, _name_atom(term)),
@@ -244,7 +240,7 @@ def functor(args, goal):
 
 
 @builtin("arg", 3)
-def arg(args, goal):
+def arg(args: Args, goal: Term) -> Iterator[Bindings]:
     """``arg(N, T, A)``; with N unbound it enumerates the arguments (beyond ProbLog)."""
     index, term, value = args
     mode = check_mode(args, ["in*", "vn*"], goal)
@@ -258,7 +254,8 @@ def arg(args, goal):
 
 
 @builtin("copy_term", 2)
-def copy_term(args, goal):
+def copy_term(args: Args, goal: Term) -> Iterator[Bindings]:
+    """A copy with fresh variables (beyond ProbLog, which has no copy_term/2)."""
     return unified((rename(args[0], {}), args[1]))
 
 
@@ -266,7 +263,7 @@ def copy_term(args, goal):
 
 
 @builtin("between", 3)
-def between(args, goal):
+def between(args: Args, goal: Term) -> Iterator[Bindings]:
     """Integers only, as in ProbLog (no ``inf``); a lazy generator over the range."""
     low, high, value = args
     if check_mode(args, ["iii", "iiv"], goal) == 0:
@@ -288,14 +285,15 @@ def _sum(a: Term_, b: Term_, c: Term_) -> Iterator[Bindings]:
 
 
 @builtin("succ", 2)
-def succ(args, goal):
+def succ(args: Args, goal: Term) -> Iterator[Bindings]:
     """ProbLog's succ/2: no sign checks, so ``succ(X, 0)`` gives ``X = -1``."""
     check_mode(args, ["vi", "iv", "ii"], goal)
     return _sum(args[0], Number(1), args[1])
 
 
 @builtin("plus", 3)
-def plus(args, goal):
+def plus(args: Args, goal: Term) -> Iterator[Bindings]:
+    """``plus(A, B, C)``: A + B = C over integers, any one of them unbound."""
     check_mode(args, ["iii", "iiv", "ivi", "vii"], goal)
     return _sum(*args)
 
@@ -304,7 +302,7 @@ def plus(args, goal):
 
 
 @builtin("length", 2)
-def length(args, goal):
+def length(args: Args, goal: Term) -> Iterator[Bindings]:
     """ProbLog's modes: a proper list, or a partial list and a length (negative fails).
 
     ``length(L, N)`` with both open is an error, as in ProbLog, never an endless enumeration.
@@ -319,7 +317,7 @@ def length(args, goal):
     return unified((lst, make_list([*items, *(Var() for _ in range(missing))])))
 
 
-def _sorted(args: tuple[Term_, ...], goal: Term, mode: str = "L*", **how) -> Iterator[Bindings]:
+def _sorted(args: Args, goal: Term, mode: str = "L*", **how) -> Iterator[Bindings]:
     """Unify the last argument with the list argument (``L`` in ``mode``) sorted ``how``."""
     check_mode(args, [mode], goal)
     items = list_items(args[mode.index("L")])[0]
@@ -327,13 +325,13 @@ def _sorted(args: tuple[Term_, ...], goal: Term, mode: str = "L*", **how) -> Ite
 
 
 @builtin("sort", 2)
-def sort(args, goal):
+def sort(args: Args, goal: Term) -> Iterator[Bindings]:
     """Standard order without duplicates (variables stay distinct)."""
     return _sorted(args, goal, unique=True)
 
 
 @builtin("msort", 2)
-def msort(args, goal):
+def msort(args: Args, goal: Term) -> Iterator[Bindings]:
     """Standard order, keeping duplicates (not in ProbLog; SWI's msort/2)."""
     return _sorted(args, goal)
 
@@ -353,13 +351,13 @@ def _argument_key(position: int, goal: Term, signature: str = "") -> Callable[[T
 
 
 @builtin("keysort", 2)
-def keysort(args, goal):
+def keysort(args: Args, goal: Term) -> Iterator[Bindings]:
     """Stable sort of Key-Value pairs on Key (not in ProbLog; ISO keysort/2)."""
     return _sorted(args, goal, key=_argument_key(1, goal, "-/2"))
 
 
 @builtin("sort", 4)
-def sort4(args, goal):
+def sort4(args: Args, goal: Term) -> Iterator[Bindings]:
     """``sort(Key, Order, List, Sorted)`` as in SWI (not in ProbLog); stable."""
     key, order = args[0], args[1]
     check_mode(args, ["iaL*"], goal)
@@ -386,7 +384,7 @@ def _parse_number(text: str) -> int | float | None:
 
 
 @builtin("atom_number", 2)
-def atom_number(args, goal):
+def atom_number(args: Args, goal: Term) -> Iterator[Bindings]:
     """ProbLog's atom_number/2: a non-numeric atom fails; ``'3.0'`` reads as ``3``."""
     atom, number = args
     mode = check_mode(args, ["vN", "av", "aN"], goal)

@@ -13,7 +13,8 @@ trampoline loop (``_run``) drives the generators from an explicit stack.
 Recursive calls are handled as in Tarjan's SCC algorithm: a call to a table
 still on the stack gets the answers found so far, and the leader of the
 strongly connected set of tables re-runs it until no new answers appear (the
-least fixpoint).  A negated call into an unfinished set is a negative cycle.
+least fixpoint).  A negated call into an unfinished set is a negative cycle, and
+a findall/3 over one is an indirect cycle (its answer list would not be final).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from doorlog.errors import (
     CallModeError,
     DoorlogError,
     GroundingLimitError,
+    IndirectCallCycleError,
     InvalidArgumentType,
     InvalidValue,
     Location,
@@ -81,11 +83,19 @@ class Table:
     low: int = -1
 
 
+class Mode(enum.Enum):
+    """Why a table is called: a negation or an aggregate needs it complete."""
+
+    CALL = "call"
+    NEGATION = "negation"
+    AGGREGATE = "findall/3"
+
+
 @dataclass(eq=False)
 class Frame:
     table: Table
     steps: Generator
-    negated: bool
+    mode: Mode
     answers_at_start: int = 0
     reads_at_start: int = 0
     passes: int = 0
@@ -131,7 +141,7 @@ class Grounder:
     def _run(self, root: Table) -> None:
         stack: list[Frame] = []
         tarjan: list[Table] = []
-        self._push(root, False, stack, tarjan)
+        self._push(root, Mode.CALL, stack, tarjan)
         reply = None
         while stack:
             frame = stack[-1]
@@ -140,12 +150,12 @@ class Grounder:
             except StopIteration:
                 reply = self._finish(frame, stack, tarjan)
                 continue
-            goal, negated = request
-            reply = self._serve(goal, negated, frame, stack, tarjan)
+            goal, mode = request
+            reply = self._serve(goal, mode, frame, stack, tarjan)
             if reply is _PUSHED:
                 reply = None
 
-    def _push(self, table: Table, negated: bool, stack: list[Frame], tarjan: list[Table]) -> None:
+    def _push(self, table: Table, mode: Mode, stack: list[Frame], tarjan: list[Table]) -> None:
         if len(stack) >= self.limits.max_depth:
             raise GroundingLimitError(
                 f"Grounding exceeded the depth limit of {self.limits.max_depth} nested calls "
@@ -155,23 +165,23 @@ class Grounder:
         table.index = table.low = self._dfs_counter
         self._dfs_counter += 1
         tarjan.append(table)
-        stack.append(Frame(table, self._evaluate(table), negated,
+        stack.append(Frame(table, self._evaluate(table), mode,
                            self._answer_count, self._incomplete_reads))
 
-    def _serve(self, goal: Term, negated: bool, frame: Frame, stack, tarjan):
+    def _serve(self, goal: Term, mode: Mode, frame: Frame, stack, tarjan):
         """Answer a request for the answers of ``goal``, or push its table."""
         table = self._table(goal, goal.location)
         status = table.status
         if status is Status.COMPLETE:
             return self._answer_list(table)
         if status is Status.ACTIVE or status is Status.EVALUATED:
-            if negated:
-                raise self._negative_cycle(table, goal, stack)
+            if mode is not Mode.CALL:
+                raise self._cycle_error(mode, table, goal, stack)
             caller = frame.table
             caller.low = min(caller.low, table.index)
             self._incomplete_reads += 1
             return self._answer_list(table)
-        self._push(table, negated, stack, tarjan)
+        self._push(table, mode, stack, tarjan)
         return _PUSHED
 
     def _finish(self, frame: Frame, stack: list[Frame], tarjan: list[Table]):
@@ -180,8 +190,8 @@ class Grounder:
         if table.low < table.index:
             table.status = Status.EVALUATED
             stack.pop()
-            if frame.negated:
-                raise self._negative_cycle(table, table.goal, stack)
+            if frame.mode is not Mode.CALL:
+                raise self._cycle_error(frame.mode, table, table.goal, stack)
             caller = stack[-1].table
             caller.low = min(caller.low, table.low)
             return self._answer_list(table)
@@ -217,11 +227,16 @@ class Grounder:
         answers = list(table.answers.values())
         return str(answers[-1][0]) if answers else str(table.goal)
 
-    def _negative_cycle(self, table: Table, goal: Term, stack: list[Frame]) -> NegativeCycle:
+    def _cycle_error(self, mode: Mode, table: Table, goal: Term, stack: list[Frame]):
+        """A negation or findall/3 whose goal depends on the caller itself."""
         names = [str(f.table.goal) for f in stack if f.table.index >= table.low]
         cycle = " -> ".join(names + [str(goal)])
-        return NegativeCycle(f"Negative cycle detected: {goal} depends on its own negation "
-                             f"({cycle})", goal.location or table.location)
+        location = goal.location or table.location
+        if mode is Mode.NEGATION:
+            return NegativeCycle(f"Negative cycle detected: {goal} depends on its own "
+                                 f"negation ({cycle})", location)
+        return IndirectCallCycleError(f"Indirect cycle detected (passing through findall/3): "
+                                      f"{cycle}", location)
 
     def _answer_list(self, table: Table) -> Answers:
         certain = self.program.is_certain
@@ -332,7 +347,7 @@ class Grounder:
             return [(ext, ()) for ext in builtin(goal.args, goal)]
         if goal.key not in self.db:
             raise UnknownClause(f"No clauses found for '{goal.signature}'", goal.location)
-        answers = yield (goal, False)
+        answers = yield (goal, Mode.CALL)
         return _match_answers(goal, answers)
 
     def _solve_control(self, goal: Term, signature):
@@ -358,7 +373,7 @@ class Grounder:
             return (yield from self._negation(check, goal.location))
         return (yield from self._findall(*goal.args, location=goal.location))
 
-    def _sub_answers(self, goal: Term_, location: Location | None, negated: bool):
+    def _sub_answers(self, goal: Term_, location: Location | None, mode: Mode):
         """The answers of a goal evaluated as a table of its own (for \\+ and findall)."""
         if type(goal) is Var:
             raise CallModeError("Cannot call an unbound goal", location)
@@ -371,10 +386,10 @@ class Grounder:
         if (goal.functor, goal.arity) not in CONTROL and goal.key not in self.db \
                 and (goal.functor, goal.arity) not in BUILTINS:
             raise UnknownClause(f"No clauses found for '{goal.signature}'", goal.location)
-        return (yield (goal, negated))
+        return (yield (goal, mode))
 
     def _negation(self, goal: Term_, location: Location | None):
-        answers = yield from self._sub_answers(goal, location, True)
+        answers = yield from self._sub_answers(goal, location, Mode.NEGATION)
         if not answers:
             return [({}, ())]
         lits = [lit for _, lit in answers]
@@ -410,7 +425,7 @@ class Grounder:
 
     def _findall(self, template: Term_, goal: Term_, result: Term_, location):
         """A list per possible world: the template of every answer true in it."""
-        answers = yield from self._sub_answers(goal, location, False)
+        answers = yield from self._sub_answers(goal, location, Mode.AGGREGATE)
         items = []
         for term, lit in answers:
             b: Bindings = {}

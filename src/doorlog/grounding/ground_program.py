@@ -127,6 +127,43 @@ class GroundProgram:
             return [] if group is None else self.groups[group].members
         return [abs(lit) for body in self.bodies[node] for lit in body]
 
+    def forced_false(self, literals: list[int]) -> set[int]:
+        """Atoms that the evidence literals make false in every world (unit propagation).
+
+        ProbLog drops such atoms from the answers of open queries.  Falsity
+        spreads down (a false atom's single-literal bodies are false, a true
+        atom's only body is true) and up (an atom all of whose bodies contain a
+        false literal is false), until nothing changes.
+        """
+        false_nodes = {-lit for lit in literals if lit < 0}
+        true_nodes = {lit for lit in literals if lit > 0}
+
+        def force(lit: int, value: bool) -> bool:
+            target = true_nodes if (lit > 0) == value else false_nodes
+            if abs(lit) in target:
+                return False
+            target.add(abs(lit))
+            return True
+
+        def is_false(lit: int) -> bool:
+            return (lit > 0 and lit in false_nodes) or (lit < 0 and -lit in true_nodes)
+
+        changed = True
+        while changed:
+            changed = False
+            for atom, bodies in self.bodies.items():
+                if atom in false_nodes:
+                    for body in bodies:
+                        if len(body) == 1:
+                            changed |= force(body[0], False)
+                elif atom in true_nodes and len(bodies) == 1:
+                    for lit in next(iter(bodies)):
+                        changed |= force(lit, True)
+                elif bodies and all(any(is_false(lit) for lit in body) for body in bodies):
+                    false_nodes.add(atom)
+                    changed = True
+        return false_nodes
+
     def relevant_nodes(self, roots: list[int]) -> list[int]:
         """Every node reachable from the roots, in depth-first discovery order."""
         seen: dict[int, None] = {}

@@ -12,6 +12,8 @@ cycle breaking (ProbLog's exponential step on grids) is needed.
 
 from __future__ import annotations
 
+from collections import deque
+
 from doorlog.errors import NegativeCycle
 from doorlog.kc.bdd import BDD
 from doorlog.kc.circuit import Circuit, CircuitSize, Weights, register
@@ -71,14 +73,27 @@ class BDDCircuit(Circuit):
                     raise NegativeCycle(
                         f"Negative cycle detected among {len(scc)} ground atoms")
             self._atoms[atom] = self.bdd.false
-        changed = True
-        while changed:
-            changed = False
-            for atom in scc:
-                new = self._definition(atom)
-                if new != self._atoms[atom]:
-                    self._atoms[atom] = new
-                    changed = True
+        self._fixpoint(scc, members)
+
+    def _fixpoint(self, scc: list[int], members: set[int]) -> None:
+        """Chaotic iteration: recompute an atom only when an atom it uses changed."""
+        users: dict[int, list[int]] = {atom: [] for atom in scc}
+        for atom in scc:
+            for child in {abs(lit) for body in self.formula.definitions[atom] for lit in body}:
+                if child in members:
+                    users[child].append(atom)
+        pending = deque(scc)
+        queued = set(scc)
+        while pending:
+            atom = pending.popleft()
+            queued.discard(atom)
+            new = self._definition(atom)
+            if new != self._atoms[atom]:
+                self._atoms[atom] = new
+                for user in users[atom]:
+                    if user not in queued:
+                        queued.add(user)
+                        pending.append(user)
 
     def _exactly_one(self, group: list[int]) -> int:
         bdd = self.bdd
