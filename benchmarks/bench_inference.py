@@ -19,6 +19,7 @@ import json
 import math
 import os
 import re
+import resource
 import shlex
 import signal
 import statistics
@@ -26,7 +27,8 @@ import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import asdict, dataclass
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -56,16 +58,38 @@ class Run:
 
 @dataclass
 class Row:
-    """One line of the results table."""
+    """One line of the results table (answers left out: they are compared, not stored)."""
 
     family: str
     size: int
-    doorlog_s: str
-    doorlog_mb: str
-    problog_s: str
-    problog_mb: str
-    ratio: str
+    doorlog: Run | None
+    problog: Run | None
     agree: str
+
+    @property
+    def ratio(self) -> float | None:
+        """ProbLog's time over doorlog's, when both finished."""
+        ours, theirs = self.doorlog, self.problog
+        if ours and theirs and ours.status == theirs.status == "ok" and ours.seconds > 0:
+            return theirs.seconds / ours.seconds
+        return None
+
+    def to_json(self) -> dict:
+        """The row as plain JSON data (NaN becomes null)."""
+        def run(r: Run | None) -> dict | None:
+            if r is None:
+                return None
+            return {"status": r.status, "message": r.message,
+                    "seconds": None if math.isnan(r.seconds) else r.seconds,
+                    "peak_mb": None if math.isnan(r.peak_mb) else round(r.peak_mb, 1)}
+        return {"family": self.family, "size": self.size, "doorlog": run(self.doorlog),
+                "problog": run(self.problog), "ratio": self.ratio, "agree": self.agree}
+
+    def cells(self) -> list[str]:
+        """The row's Markdown cells."""
+        ratio = "–" if self.ratio is None else f"{self.ratio:.2f}"
+        return [self.family, str(self.size), *cell(self.doorlog), *cell(self.problog),
+                ratio, self.agree]
 
 
 def generate(gen: Path, outdir: Path, family: str, size: int) -> Path:
@@ -75,7 +99,7 @@ def generate(gen: Path, outdir: Path, family: str, size: int) -> Path:
     return outdir / f"{family}_{size}.pl"
 
 
-def _wait(proc: subprocess.Popen, timeout: float) -> tuple[int, object] | None:
+def _wait(proc: subprocess.Popen, timeout: float) -> tuple[int, resource.struct_rusage] | None:
     """Reap ``proc`` within ``timeout`` s; returns (status, rusage) or None on timeout.
 
     os.wait4 gives this child's own rusage (ru_maxrss of it and its reaped
@@ -83,14 +107,17 @@ def _wait(proc: subprocess.Popen, timeout: float) -> tuple[int, object] | None:
     children so far.
     """
     deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
-        if pid:
-            proc.returncode = os.waitstatus_to_exitcode(status)
-            return proc.returncode, usage
-        time.sleep(0.005)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
+    try:
+        while time.monotonic() < deadline:
+            pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
+            if pid:
+                proc.returncode = os.waitstatus_to_exitcode(status)
+                return proc.returncode, usage
+            time.sleep(0.005)
+    finally:
+        if proc.returncode is None:  # timed out, or we were interrupted: no orphans
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
     return None
 
 
@@ -140,7 +167,7 @@ def normalise(atom: str) -> str:
 
 
 def run_tool(cmd: list[str], env: dict[str, str], timeout: float, repeat: int,
-             parse) -> Run:
+             parse: Callable[[str], dict[str, float]]) -> Run:
     """Run ``cmd`` ``repeat`` times; median time, max peak memory, answers of the last run.
 
     Stops at the first run that does not succeed and returns that one.
@@ -185,10 +212,7 @@ def cell(run: Run | None) -> tuple[str, str]:
 
 def make_row(family: str, size: int, ours: Run | None, theirs: Run | None) -> Row:
     """The table row for one family size."""
-    ratio = "–"
-    if ours and theirs and ours.status == theirs.status == "ok" and ours.seconds > 0:
-        ratio = f"{theirs.seconds / ours.seconds:.2f}"
-    return Row(family, size, *cell(ours), *cell(theirs), ratio,
+    return Row(family, size, ours, theirs,
                compare(ours and ours.answers, theirs and theirs.answers))
 
 
@@ -197,7 +221,7 @@ def markdown(rows: list[Row]) -> str:
     header = ["family", "size", "doorlog s (median)", "doorlog peak MB", "ProbLog s",
               "ProbLog peak MB", "ratio (ProbLog / doorlog)", "answers agree"]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(str(v) for v in asdict(row).values()) + " |" for row in rows]
+    lines += ["| " + " | ".join(row.cells()) + " |" for row in rows]
     return "\n".join(lines)
 
 
@@ -252,6 +276,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--gen", type=Path, default=DEFAULT_GEN,
                         help="path of gen.py (default: ../shared/bench/gen.py from the repo)")
     parser.add_argument("--problog", help=f"ProbLog command (default: {DEFAULT_PROBLOG})")
+    parser.add_argument("--no-problog", action="store_true", help="time doorlog only")
     parser.add_argument("--timeout", type=float, default=60.0, help="seconds per run")
     parser.add_argument("--repeat", type=int, default=3, help="doorlog runs per size")
     parser.add_argument("--problog-repeat", type=int, default=1, help="ProbLog runs per size")
@@ -261,9 +286,10 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))  # so _wait kills the child
     if not args.gen.is_file():
         sys.exit(f"error: benchmark generator {args.gen} not found; pass --gen PATH/gen.py")
-    problog = problog_command(args.problog)
+    problog = None if args.no_problog else problog_command(args.problog)
     rows: list[Row] = []
     with tempfile.TemporaryDirectory(prefix="doorlog-bench-") as tmp:
         for family in args.family:
@@ -271,7 +297,7 @@ def main(argv: list[str] | None = None) -> int:
             rows += bench_family(family, sizes, args, problog, Path(tmp))
     print(markdown(rows))
     if args.json:
-        args.json.write_text(json.dumps([asdict(row) for row in rows], indent=1) + "\n")
+        args.json.write_text(json.dumps([row.to_json() for row in rows], indent=1) + "\n")
     return 0
 
 

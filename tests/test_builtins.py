@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from doorlog.errors import (
-    ArithmeticEvaluationError,
+    ArithmeticError,
     CallModeError,
     InvalidArgumentType,
     Location,
@@ -165,7 +165,7 @@ def test_division_always_gives_float():
     ],
 )
 def test_evaluate_errors(expr, fragment):
-    with pytest.raises(ArithmeticEvaluationError) as info:
+    with pytest.raises(ArithmeticError) as info:
         ev(expr)
     assert fragment in str(info.value)
     assert info.value.location == LOC
@@ -190,7 +190,7 @@ def test_is_errors_name_the_goal():
         call("is", Z, ("+", Y, 1))
     assert "'is/2'" in str(info.value) and "Z, Y+1" in str(info.value)
     assert info.value.location == LOC
-    with pytest.raises(ArithmeticEvaluationError) as info:
+    with pytest.raises(ArithmeticError) as info:
         call("is", X, ("/", 1, 0))
     assert "X is 1/0" in str(info.value) and str(info.value).endswith("at 3:7.")
 
@@ -205,7 +205,7 @@ def test_numeric_comparisons():
     assert not succeeds("=<", 3, 2)
     with pytest.raises(CallModeError):
         call("<", X, 2)
-    with pytest.raises(ArithmeticEvaluationError):
+    with pytest.raises(ArithmeticError):
         call("=:=", 1, "a")
 
 
@@ -578,7 +578,7 @@ def test_evaluate_agrees_with_python_on_integers(expr):
     try:
         expected = _python_value(expr)
     except ZeroDivisionError:
-        with pytest.raises(ArithmeticEvaluationError):
+        with pytest.raises(ArithmeticError):
             ev(expr)
         return
     result = ev(expr)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import json
 
 import pytest
-
 from conftest import SHARED, shared_dir
+
 from doorlog import DoorlogError, Program
 
 EXPECTED_FILE = SHARED / "conformance" / "expected.json"

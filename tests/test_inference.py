@@ -124,7 +124,7 @@ def test_grid_cycle_matches_enumeration() -> None:
     for world in itertools.product([0, 1], repeat=len(edges)):
         weight = 1.0
         reach = {0}
-        for on, (a, b, p) in zip(world, edges, strict=True):
+        for on, (_, _, p) in zip(world, edges, strict=True):
             weight *= p if on else 1 - p
         changed = True
         while changed:

@@ -691,7 +691,6 @@ numbers = st.one_of(
 variables = st.sampled_from(["X", "Y", "_Z", "Abc_1"]).map(Var)
 strings = st.text(max_size=4).map(String)
 leaves = st.one_of(atoms, numbers, variables, strings)
-# Symbolic atoms are only safe where brackets or commas delimit them (see xfail tests).
 symbolic_atoms = st.sampled_from(["-", "+", "=..", "\\+", ";", "|", ":-"]).map(Term)
 
 
@@ -706,12 +705,10 @@ def _compound(children):
     args = st.lists(st.one_of(children, symbolic_atoms), min_size=1, max_size=3)
     return st.one_of(
         st.builds(lambda f, a: Term(f, tuple(a)), st.sampled_from(["f", "g", "Front Door"]), args),
-        st.builds(lambda o, a, b: Term(o, (a, b)), st.sampled_from(ROUND_TRIP_INFIX), children,
-                  children),
-        # format_term writes a prefix operator on a bracketed operand as a functor
-        # ("-(a, b)"), so prefix operands are kept to terms it never brackets.
+        st.builds(lambda o, a, b: Term(o, (a, b)), st.sampled_from(ROUND_TRIP_INFIX),
+                  st.one_of(children, symbolic_atoms), st.one_of(children, symbolic_atoms)),
         st.builds(lambda o, a: Term(o, (a,)), st.sampled_from(ROUND_TRIP_PREFIX),
-                  children.filter(lambda t: not _is_operator_term(t))),
+                  st.one_of(children, symbolic_atoms)),
         st.builds(make_list, st.lists(st.one_of(children, symbolic_atoms), max_size=3),
                   st.one_of(st.just(Term("[]")), variables, children)),
     )
@@ -738,9 +735,9 @@ def test_round_trip_examples(text):
     assert shape(parse_term(format_term(term))) == shape(term)
 
 
-# Known format_term round-trip faults (doorlog/terms.py, not the parser); strict xfail so
-# the tests flag when terms.py is fixed.
-FORMAT_TERM_FAULTS = [
+# Terms whose printed form once failed to read back (operator atoms, prefix operators
+# before brackets, symbol characters merging across an operator).
+FORMAT_TERM_EDGE_CASES = [
     Term(",", ()),  # printed bare as ","
     Term("-", (Term(",", (Term("a"), Term("b"))),)),  # printed "-(a, b)": reads as -/2
     Term("-", (Term("^", (Term(":-", (Term("a"), Term("b"))), Term("c"))),)),  # "-(a :- b)^c"
@@ -750,8 +747,7 @@ FORMAT_TERM_FAULTS = [
 ]
 
 
-@pytest.mark.xfail(strict=True, reason="format_term output does not read back (terms.py)")
-@pytest.mark.parametrize("term", FORMAT_TERM_FAULTS, ids=format_term)
-def test_format_term_known_faults(term):
+@pytest.mark.parametrize("term", FORMAT_TERM_EDGE_CASES, ids=format_term)
+def test_format_term_edge_cases_read_back(term):
     text = format_term(term)
     assert shape(parse_term(text)) == shape(term), text

@@ -87,11 +87,11 @@ class CallModeError(GroundingError):
     """A builtin was called with arguments of the wrong instantiation."""
 
 
-class ArithmeticEvaluationError(GroundingError):
+class ArithmeticError(GroundingError):  # noqa: A001  (ProbLog's name for this fault)
     """Arithmetic on something that is not a number, or that has no value (1/0)."""
 
 
-class InvalidArgumentType(GroundingError):
+class InvalidArgumentType(CallModeError):
     """A builtin was given an argument of the wrong type (Prolog's type_error)."""
 
 

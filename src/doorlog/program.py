@@ -122,7 +122,7 @@ def _query_answers(grounder: Grounder, db: ClauseDB, query: Term_) -> list[tuple
     _check_defined(db, query)
     found = []
     for answer, lit in grounder.solve(query):
-        if not is_ground(answer):
+        if lit and not is_ground(answer):
             raise NonGroundQuery(
                 f"Query term still contains variables after grounding for query {answer}",
                 getattr(query, "location", None))

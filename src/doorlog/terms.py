@@ -24,7 +24,6 @@ from __future__ import annotations
 import itertools
 import re
 from collections.abc import Iterable, Iterator
-from typing import Union
 
 from doorlog.errors import Location
 
@@ -147,7 +146,7 @@ class Term:
     __str__ = __repr__
 
 
-Term_ = Union[Var, Term, Number, String]
+Term_ = Var | Term | Number | String
 """Any term."""
 
 NIL = Term("[]")
@@ -235,7 +234,7 @@ def subterms(term: Term_) -> Iterator[Term_]:
 
 _PLAIN_ATOM = re.compile(r"[a-z][A-Za-z0-9_]*\Z")
 _SYMBOL_ATOM = re.compile(r"[+\-*/\\^<>=~:.?@#&$]+\Z")
-_SOLO_ATOMS = {"[]", "!", ";", "{}", ","}
+_SOLO_ATOMS = {"[]", "!", ";", "{}"}
 
 # Operators printed infix: name -> (priority, left max, right max).
 _INFIX = {
@@ -291,18 +290,20 @@ def _format_compound(t: Term, max_priority: int) -> list[tuple[Term_, int] | str
         return _format_list(t)
     if len(args) == 2 and name in _INFIX and not t.quoted:
         priority, left, right = _INFIX[name]
-        sep = f" {name} " if name[0].isalpha() or name in (":-", "->", "::") else name
         if name == ",":
             sep = ", "
-        parts = [(args[0], left), sep, (args[1], right)]
+        elif name[0].isalpha() or name in (":-", "->", "::"):
+            sep = f" {name} "
+        else:  # keep symbol characters of the operator and its right operand apart
+            sep = name + " " if _starts_with_symbol(args[1]) else name
+        parts = [_operand(args[0], left), sep, _operand(args[1], right)]
         return ["(", *parts, ")"] if priority > max_priority else parts
     if len(args) == 1 and name in _PREFIX and not t.quoted:
         priority, arg_max = _PREFIX[name]
         arg = args[0]
-        space = " " if name == "\\+" or type(arg) is Number or (
-            type(arg) is Term and arg.functor in _PREFIX and len(arg.args) == 1
-        ) else ""
-        parts = [name + space, (arg, arg_max)]
+        plain = type(arg) is Var or (type(arg) is Term and _PLAIN_ATOM.match(arg.functor)
+                                     and (not arg.args or arg.functor not in _INFIX))
+        parts = [name if plain else name + " ", _operand(arg, arg_max)]
         return ["(", *parts, ")"] if priority > max_priority else parts
     parts: list[tuple[Term_, int] | str] = [format_atom(name, t.quoted) + "("]
     for i, arg in enumerate(args):
@@ -311,6 +312,25 @@ def _format_compound(t: Term, max_priority: int) -> list[tuple[Term_, int] | str
         parts.append((arg, 999))
     parts.append(")")
     return parts
+
+
+def _is_operator_atom(term: Term_) -> bool:
+    return type(term) is Term and not term.args and not term.quoted and (
+        term.functor in _INFIX or term.functor in _PREFIX or term.functor in (",", "|"))
+
+
+def _operand(term: Term_, max_priority: int) -> tuple[Term_, int] | str:
+    """An operator's argument; an operator atom there is bracketed: ``(-)=a``."""
+    if _is_operator_atom(term):
+        return "(" + format_atom(term.functor) + ")"
+    return (term, max_priority)
+
+
+def _starts_with_symbol(term: Term_) -> bool:
+    if type(term) is Number:
+        return term.value < 0 or str(term.value).startswith("-")
+    return (type(term) is Term and len(term.args) == 1 and term.functor in _PREFIX
+            and not term.quoted)
 
 
 def _format_list(t: Term) -> list[tuple[Term_, int] | str]:

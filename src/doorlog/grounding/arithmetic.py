@@ -17,7 +17,7 @@ follows ProbLog, so that programs give the same answers:
 
 Beyond ProbLog, doorlog adds ``log/2`` (``log(B, X)``, logarithm of X to base
 B), ``msb/1`` and a working ``truncate/1``, and turns every Python failure
-(``sqrt(-1)``, ``1.5 >> 1``, overflow) into an ``ArithmeticEvaluationError``
+(``sqrt(-1)``, ``1.5 >> 1``, overflow) into an ``ArithmeticError``
 instead of crashing.  Evaluation walks an explicit stack, so long sums such as
 ``1+1+...+1`` are fine.
 """
@@ -28,7 +28,7 @@ import math
 import sys
 from collections.abc import Callable, Iterator
 
-from doorlog.errors import ArithmeticEvaluationError, CallModeError, Location
+from doorlog.errors import ArithmeticError, CallModeError, Location
 from doorlog.grounding.unify import Bindings, unify
 from doorlog.terms import Number, Term, Term_, Var, format_term, is_ground
 
@@ -159,7 +159,7 @@ def evaluate(expr: Term_, location: Location | None = None) -> Value:
 
     An unbound variable raises ``CallModeError`` (as ProbLog's ``is/2`` does for
     a non-ground expression); a non-evaluable atom, compound or string raises
-    ``ArithmeticEvaluationError``, and so does a failed operation (``1 / 0``).
+    ``ArithmeticError``, and so does a failed operation (``1 / 0``).
     Arguments are evaluated left to right, after checking the functor.
     """
     values: list[Value] = []
@@ -187,7 +187,7 @@ def evaluate(expr: Term_, location: Location | None = None) -> Value:
                 f"Arithmetic on an unbound variable: {format_term(expr)}", location
             )
         else:
-            raise ArithmeticEvaluationError(f"Not a number: {format_term(term)}", location)
+            raise ArithmeticError(f"Not a number: {format_term(term)}", location)
     return values[0]
 
 
@@ -196,7 +196,7 @@ def _function(term: Term, location: Location | None) -> Callable[..., Value]:
     key = (term.functor, len(term.args))
     function = _FUNCTIONS.get(key) or _INTEGER_FUNCTIONS.get(key)
     if function is None:
-        raise ArithmeticEvaluationError(
+        raise ArithmeticError(
             f"Unknown function '{term.functor}'/{len(term.args)}", location
         )
     return function
@@ -207,19 +207,19 @@ def _apply(term: Term, args: list[Value], location: Location | None) -> Value:
     key = (term.functor, len(term.args))
     name = f"{term.functor}/{len(args)}"
     if key in _INTEGER_FUNCTIONS and not all(type(a) is int for a in args):
-        raise ArithmeticEvaluationError(
+        raise ArithmeticError(
             f"Integer expected in {name}: {format_term(term)}", location
         )
     try:
         result = _function(term, location)(*args)
     except ZeroDivisionError:
-        raise ArithmeticEvaluationError("Division by zero", location) from None
+        raise ArithmeticError("Division by zero", location) from None
     except OverflowError as error:
-        raise ArithmeticEvaluationError(
+        raise ArithmeticError(
             f"Arithmetic overflow in {name} ({error})", location
         ) from None
     except (ValueError, TypeError) as error:
-        raise ArithmeticEvaluationError(
+        raise ArithmeticError(
             f"Undefined arithmetic result for {name} ({error})", location
         ) from None
     return result
@@ -260,8 +260,8 @@ def _evaluate_in(goal: Term, expr: Term_) -> Value:
     """Evaluate an argument of ``goal``, naming the goal in errors as ProbLog does."""
     try:
         return evaluate(expr, goal.location)
-    except ArithmeticEvaluationError as error:
-        raise ArithmeticEvaluationError(
+    except ArithmeticError as error:
+        raise ArithmeticError(
             f"Error while evaluating {format_term(goal)}: {error.base_message}", goal.location
         ) from None
 

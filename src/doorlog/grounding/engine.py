@@ -278,10 +278,7 @@ class Grounder:
     def _choice(self, clause: Clause, answer: Term_, prob: Term_, key_vars: Term,
                 location: Location | None) -> int:
         """The choice node of a probabilistic clause's ground instance."""
-        if clause.kind is Kind.FACT:
-            instance = answer
-        else:
-            instance = key_vars
+        instance = answer if clause.kind is Kind.FACT else key_vars
         if not is_ground(instance):
             raise NonGroundProbabilisticClause(
                 "Encountered a non-ground probabilistic clause", location or clause.location)

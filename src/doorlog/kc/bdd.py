@@ -16,9 +16,10 @@ so the caller chooses the order by the order of declaration.
 
 Every operation and traversal uses an explicit stack, never Python recursion, so
 BDDs over thousands of variables are fine.  AND (and OR through De Morgan) and
-ITE share one bounded computed table, cleared when it grows past ``cache_limit``
-(checked between top-level operations) or on :meth:`BDD.clear_cache`.  Nodes are
-never freed: use a fresh manager per query if memory matters.
+ITE have computed tables, each cleared when it grows past ``cache_limit`` entries
+(checked when a top-level operation starts, so one huge operation may overshoot)
+or on :meth:`BDD.clear_cache`.  Nodes carry no reference counts; free the dead
+ones explicitly with :meth:`BDD.collect`, which compacts the table.
 
 >>> bdd = BDD()
 >>> x, y = bdd.var(bdd.add_var("x")), bdd.var(bdd.add_var("y"))
@@ -33,10 +34,10 @@ True
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
-from doorlog.kc import bdd_walk, bdd_wmc
+from doorlog.kc import bdd_apply, bdd_walk, bdd_wmc
 
 FALSE = 0
 TRUE = 1
@@ -150,11 +151,11 @@ class BDD:
         return u ^ 1
 
     def apply_and(self, f: int, g: int) -> int:
-        """``f AND g`` by iterative Shannon expansion over a cached stack machine.
+        """``f AND g``: trivial cases here, the rest in :func:`bdd_apply.and_loop`.
 
-        The stack holds two kinds of frame: ``(f, g)`` still to solve, and
-        ``(~v, key)`` meaning "pop the low and high results, build the node at
-        level ``v`` and cache it under ``key``".  Depth is never Python's.
+        >>> bdd = BDD(); a, b = bdd.var(bdd.add_var()), bdd.var(bdd.add_var())
+        >>> bdd.apply_and(a, b) == bdd.apply_and(b, a), bdd.apply_and(a, bdd.false)
+        (True, 0)
         """
         if f > g:
             f, g = g, f
@@ -167,75 +168,12 @@ class BDD:
         cache = self._and_cache
         if len(cache) > self.cache_limit:
             self.clear_cache()
-        var, lo_, hi_, unique = self._var, self._lo, self._hi, self._unique
-        hits = misses = 0
-        stack = [(f, g)]
-        push, pop = stack.append, stack.pop
-        results: list[int] = []
-        emit, take = results.append, results.pop
-        while stack:
-            f, g = pop()
-            if f < 0:
-                hi = take()
-                lo = take()
-                if lo == hi:
-                    r = lo
-                else:
-                    neg = lo & 1
-                    key = (~f, lo ^ neg, hi ^ neg)
-                    idx = unique.get(key)
-                    if idx is None:
-                        idx = len(var)
-                        var.append(~f)
-                        lo_.append(lo ^ neg)
-                        hi_.append(hi ^ neg)
-                        unique[key] = idx
-                    r = (idx << 1) | neg
-                cache[g] = r
-                emit(r)
-                continue
-            if f > g:
-                f, g = g, f
-            if f <= 1:
-                emit(FALSE if f == FALSE else g)
-                continue
-            if f == g:
-                emit(f)
-                continue
-            if f ^ 1 == g:
-                emit(FALSE)
-                continue
-            key = (f, g)
-            r = cache.get(key)
-            if r is not None:
-                hits += 1
-                emit(r)
-                continue
-            misses += 1
-            i = f >> 1
-            j = g >> 1
-            vf = var[i]
-            vg = var[j]
-            if vf <= vg:
-                v = vf
-                c = f & 1
-                f0 = lo_[i] ^ c
-                f1 = hi_[i] ^ c
-            else:
-                v = vg
-                f0 = f1 = f
-            if vg <= vf:
-                c = g & 1
-                g0 = lo_[j] ^ c
-                g1 = hi_[j] ^ c
-            else:
-                g0 = g1 = g
-            push((~v, key))
-            push((f1, g1))
-            push((f0, g0))
+        r, hits, misses = bdd_apply.and_loop(
+            self._var, self._lo, self._hi, self._unique, cache, f, g
+        )
         self._hits += hits
         self._misses += misses
-        return results[0]
+        return r
 
     def apply_or(self, f: int, g: int) -> int:
         """``f OR g`` as ``NOT (NOT f AND NOT g)``: shares AND's cache."""
@@ -295,89 +233,12 @@ class BDD:
         cache = self._ite_cache
         if len(cache) > self.cache_limit:
             self.clear_cache()
-        var, lo_, hi_, unique = self._var, self._lo, self._hi, self._unique
-        hits = misses = 0
-        stack: list[tuple[int, Any, int]] = [(f, g, h)]
-        push, pop = stack.append, stack.pop
-        results: list[int] = []
-        emit, take = results.append, results.pop
-        while stack:
-            f, g, h = pop()
-            if f < 0:  # build frame (~v, key, output complement)
-                hi = take()
-                lo = take()
-                if lo == hi:
-                    r = lo
-                else:
-                    neg = lo & 1
-                    key = (~f, lo ^ neg, hi ^ neg)
-                    idx = unique.get(key)
-                    if idx is None:
-                        idx = len(var)
-                        var.append(~f)
-                        lo_.append(lo ^ neg)
-                        hi_.append(hi ^ neg)
-                        unique[key] = idx
-                    r = (idx << 1) | neg
-                cache[g] = r
-                emit(r ^ h)
-                continue
-            if f <= 1:
-                emit(g if f == TRUE else h)
-                continue
-            if g == f:
-                g = TRUE
-            elif g == f ^ 1:
-                g = FALSE
-            if h == f:
-                h = FALSE
-            elif h == f ^ 1:
-                h = TRUE
-            if g == h:
-                emit(g)
-                continue
-            if g <= 1 and h <= 1:  # (g, h) is (1, 0) or (0, 1)
-                emit(f if g == TRUE else f ^ 1)
-                continue
-            if f & 1:
-                f ^= 1
-                g, h = h, g
-            neg = g & 1
-            if neg:
-                g ^= 1
-                h ^= 1
-            key = (f, g, h)
-            r = cache.get(key)
-            if r is not None:
-                hits += 1
-                emit(r ^ neg)
-                continue
-            misses += 1
-            i, j, k = f >> 1, g >> 1, h >> 1
-            v = var[i]
-            if var[j] < v:
-                v = var[j]
-            if var[k] < v:
-                v = var[k]
-            if var[i] == v:
-                f0, f1 = lo_[i], hi_[i]
-            else:
-                f0 = f1 = f
-            if var[j] == v:
-                g0, g1 = lo_[j], hi_[j]
-            else:
-                g0 = g1 = g
-            if var[k] == v:
-                c = h & 1
-                h0, h1 = lo_[k] ^ c, hi_[k] ^ c
-            else:
-                h0 = h1 = h
-            push((~v, key, neg))
-            push((f1, g1, h1))
-            push((f0, g0, h0))
+        r, hits, misses = bdd_apply.ite_loop(
+            self._var, self._lo, self._hi, self._unique, cache, f, g, h
+        )
         self._hits += hits
         self._misses += misses
-        return results[0]
+        return r
 
     def conjoin(self, nodes: Iterable[int]) -> int:
         """AND of many operands, combined pairwise in a balanced tree.
@@ -396,7 +257,7 @@ class BDD:
         return self._balanced([u ^ 1 for u in nodes], self.apply_and, TRUE) ^ 1
 
     @staticmethod
-    def _balanced(items: list[int], op: Any, unit: int) -> int:
+    def _balanced(items: list[int], op: Callable[[int, int], int], unit: int) -> int:
         """Fold ``items`` with ``op`` pairwise, stopping early at FALSE."""
         if not items:
             return unit
@@ -524,6 +385,28 @@ class BDD:
         self._and_cache.clear()
         self._ite_cache.clear()
 
+    def collect(self, roots: Iterable[int]) -> list[int]:
+        """Free every node not below ``roots`` (or a variable); return their new ids.
+
+        Node ids are plain ints without reference counts, so garbage collection
+        is explicit: all ids not returned here become invalid, and the computed
+        tables are cleared.  Call it between phases (e.g. fixpoint iterations).
+
+        >>> bdd = BDD(); a, b = bdd.var(bdd.add_var()), bdd.var(bdd.add_var())
+        >>> _ = bdd.apply_or(a, b); f = bdd.apply_and(a, b)
+        >>> [f] = bdd.collect([f]); bdd.stats()["nodes"], bdd.sat_count(f)
+        (4, 1)
+        """
+        roots = list(roots)
+        var, lo, hi, new_index = bdd_walk.compact(
+            self._var, self._lo, self._hi, roots + self._var_nodes
+        )
+        self._var, self._lo, self._hi = var, lo, hi
+        self._unique = {(var[i], lo[i], hi[i]): i for i in range(1, len(var))}
+        self._var_nodes = [(new_index[u >> 1] << 1) | (u & 1) for u in self._var_nodes]
+        self.clear_cache()
+        return [(new_index[u >> 1] << 1) | (u & 1) for u in roots]
+
     def stats(self) -> dict[str, int]:
         """Table sizes and computed-table hit/miss counters since creation."""
         return {
@@ -535,15 +418,18 @@ class BDD:
             "cache_misses": self._misses,
         }
 
-    def to_dot(self, roots: Sequence[int], names: Sequence[str] | None = None) -> str:
-        """Graphviz text for ``roots`` (labelled by ``names`` if given).
+    def to_dot(
+        self, roots: Mapping[str, int] | Sequence[int], names: Sequence[str] | None = None
+    ) -> str:
+        """Graphviz text for ``roots`` (a sequence, or a mapping label -> node).
 
+        ``names`` optionally relabels the variables (default: declared names).
         Low edges are dashed, high edges solid; a complemented edge into a
         decision node is dotted with an ``odot`` head.  Two terminal boxes are
         drawn for readability, although only one is stored.
 
         >>> bdd = BDD(); a = bdd.var(bdd.add_var("a"))
-        >>> "a" in bdd.to_dot([a], ["f"]) and "digraph" in bdd.to_dot([a])
-        True
+        >>> 'label="a"' in bdd.to_dot([a]), 'label="q"' in bdd.to_dot({"q": a})
+        (True, True)
         """
-        return bdd_walk.to_dot(self._var, self._lo, self._hi, self._names, list(roots), names)
+        return bdd_walk.to_dot(self._var, self._lo, self._hi, self._names, roots, names)

@@ -90,12 +90,15 @@ def to_dot(
     lo: list[int],
     hi: list[int],
     var_names: Sequence[str],
-    roots: Sequence[int],
+    roots: Mapping[str, int] | Sequence[int],
     names: Sequence[str] | None = None,
 ) -> str:
-    """Graphviz ``digraph`` text: one box per root, decision nodes by level.
+    """Graphviz ``digraph`` text: one label per root, decision nodes by level.
 
-    >>> print(to_dot([1, 0], [0, 0], [0, 1], ["a"], [3], ["not_a"]))
+    ``roots`` is a sequence (labelled ``r0, r1, ...``) or a mapping from label
+    to node; ``names`` optionally overrides ``var_names`` per variable index.
+
+    >>> print(to_dot([1, 0], [0, 0], [0, 1], ["x0"], {"not_a": 3}, ["a"]))
     digraph bdd {
       t0 [shape=box, label="0"];
       t1 [shape=box, label="1"];
@@ -106,22 +109,47 @@ def to_dot(
       r0 -> n1 [style=dotted, arrowhead=odot];
     }
     """
-    if names is not None and len(names) != len(roots):
-        raise ValueError("names must give one label per root")
+    if isinstance(roots, Mapping):
+        labelled = [(str(label), u) for label, u in roots.items()]
+    else:
+        labelled = [(f"r{k}", u) for k, u in enumerate(roots)]
+    labels = var_names if names is None else names
     lines = [
         "digraph bdd {",
         '  t0 [shape=box, label="0"];',
         '  t1 [shape=box, label="1"];',
     ]
-    nodes = sorted(reachable(lo, hi, roots) - {0}, key=lambda i: (var[i], i))
+    nodes = sorted(reachable(lo, hi, [u for _, u in labelled]) - {0}, key=lambda i: (var[i], i))
     for i in nodes:
-        label = var_names[var[i]].replace('"', '\\"')
-        lines.append(f'  n{i} [shape=circle, label="{label}"];')
+        lines.append(f'  n{i} [shape=circle, label="{_quote(labels[var[i]])}"];')
         lines.append(_edge(f"n{i}", lo[i], "dashed"))
         lines.append(_edge(f"n{i}", hi[i], "solid"))
-    for k, u in enumerate(roots):
-        label = (names[k] if names is not None else f"r{k}").replace('"', '\\"')
-        lines.append(f'  r{k} [shape=plaintext, label="{label}"];')
+    for k, (label, u) in enumerate(labelled):
+        lines.append(f'  r{k} [shape=plaintext, label="{_quote(label)}"];')
         lines.append(_edge(f"r{k}", u, "solid"))
     lines.append("}")
     return "\n".join(lines)
+
+
+def _quote(text: str) -> str:
+    """Escape a label for a double-quoted Graphviz string."""
+    return str(text).replace("\\", "\\\\").replace('"', '\\"')
+
+
+def compact(
+    var: list[int], lo: list[int], hi: list[int], keep: Iterable[int]
+) -> tuple[list[int], list[int], list[int], dict[int, int]]:
+    """New ``(var, lo, hi, old index -> new index)`` holding only nodes below ``keep``.
+
+    Children are always created before their parents, so keeping the survivors
+    in index order keeps every child's index below its parent's.
+
+    >>> compact([2, 0, 1], [0, 0, 0], [0, 1, 1], [4])   # only x1 survives
+    ([2, 1], [0, 0], [0, 1], {0: 0, 2: 1})
+    """
+    order = sorted(reachable(lo, hi, keep))
+    new_index = {old: new for new, old in enumerate(order)}
+    new_var = [var[i] for i in order]
+    new_lo = [(new_index[lo[i] >> 1] << 1) | (lo[i] & 1) for i in order]
+    new_hi = [(new_index[hi[i] >> 1] << 1) | (hi[i] & 1) for i in order]
+    return new_var, new_lo, new_hi, new_index

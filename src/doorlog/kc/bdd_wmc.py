@@ -11,7 +11,10 @@ children (``NOT f`` is never ``Z - f``), so no subtraction can cancel.  An edge
 from level ``v`` to a child at level ``c`` skips the variables ``v+1 .. c-1``;
 each skipped variable ``k`` contributes ``f_k = w_false[k] + w_true[k]``.  Gap
 products come from a product segment tree (:class:`GapProducts`), never from a
-quotient of prefix products, so zero weights and tiny weights stay exact.
+quotient of prefix products: only nonnegative numbers are added and multiplied,
+so there is no cancellation, no 0/0, and zero weights give exact zeros.  A zero
+factor is tested before a term's other factors are multiplied in, so a gap
+product that overflows to inf next to a zero weight yields 0, not nan.
 
 Every pass is one loop over an explicit stack.  The arithmetic lives only in
 :func:`_upward` and :func:`gradient`, so a scaled or log-space semiring can be
@@ -145,19 +148,30 @@ def _upward(
             v = var[i]
             low = lo[i] ^ c
             high = hi[i] ^ c
+            # A zero factor is applied first, so 0 * (overflowed gap) is never nan.
             x = val[low]
-            d = var[low >> 1] - v
-            if d == 2:
-                x *= tree[size + v + 1]
-            elif d > 2:
-                x *= gap(v + 1, v + d)
+            a = w0[v]
+            if x and a:
+                d = var[low >> 1] - v
+                if d == 2:
+                    x *= tree[size + v + 1]
+                elif d > 2:
+                    x *= gap(v + 1, v + d)
+                x *= a
+            else:
+                x = 0.0
             y = val[high]
-            d = var[high >> 1] - v
-            if d == 2:
-                y *= tree[size + v + 1]
-            elif d > 2:
-                y *= gap(v + 1, v + d)
-            val[s] = w0[v] * x + w1[v] * y
+            a = w1[v]
+            if y and a:
+                d = var[high >> 1] - v
+                if d == 2:
+                    y *= tree[size + v + 1]
+                elif d > 2:
+                    y *= gap(v + 1, v + d)
+                y *= a
+            else:
+                y = 0.0
+            val[s] = x + y
             order.append(s)
             continue
         if s in val:
@@ -186,7 +200,7 @@ def wmc_many(
     """Weighted counts of ``roots`` over all ``n = var[0]`` variables."""
     gaps = GapProducts(_factors(w0, w1))
     val, _ = _upward(var, lo, hi, roots, w0, w1, gaps)
-    return [val[s] * gaps.product(0, var[s >> 1]) for s in roots]
+    return [val[s] * gaps.product(0, var[s >> 1]) if val[s] else 0.0 for s in roots]
 
 
 def gradient(
@@ -209,16 +223,16 @@ def gradient(
     gap = gaps.product
     val, order = _upward(var, lo, hi, [root], w0, w1, gaps)
     top = var[root >> 1]
-    total = val[root] * gap(0, top)
+    total = val[root] * gap(0, top) if val[root] else 0.0
     g0 = [0.0] * n
     g1 = [0.0] * n
     flows: dict[tuple[int, int], float] = {}
-    if top > 0:
+    if top > 0 and val[root]:
         flows[(0, top)] = val[root]
     adj: dict[int, float] = {root: gap(0, top)}
     for s in reversed(order):
         a = adj.pop(s, 0.0)
-        if a == 0.0:
+        if not a:
             continue
         i = s >> 1
         c = s & 1
@@ -228,18 +242,22 @@ def gradient(
         x, y = val[low], val[high]
         lv, hv = var[low >> 1], var[high >> 1]
         gl, gh = gap(v + 1, lv), gap(v + 1, hv)
-        g0[v] += a * gl * x
-        g1[v] += a * gh * y
-        if low > 1:
-            adj[low] = adj.get(low, 0.0) + a * w0[v] * gl
-        if high > 1:
-            adj[high] = adj.get(high, 0.0) + a * w1[v] * gh
-        if lv > v + 1:
-            key = (v + 1, lv)
-            flows[key] = flows.get(key, 0.0) + a * w0[v] * x
-        if hv > v + 1:
-            key = (v + 1, hv)
-            flows[key] = flows.get(key, 0.0) + a * w1[v] * y
+        wl, wh = w0[v], w1[v]
+        # Zero factors are tested first, as in _upward, so no 0 * inf.
+        if x:
+            g0[v] += a * x * gl
+            if wl and lv > v + 1:
+                key = (v + 1, lv)
+                flows[key] = flows.get(key, 0.0) + a * wl * x
+        if y:
+            g1[v] += a * y * gh
+            if wh and hv > v + 1:
+                key = (v + 1, hv)
+                flows[key] = flows.get(key, 0.0) + a * wh * y
+        if wl and gl and low > 1:
+            adj[low] = adj.get(low, 0.0) + a * wl * gl
+        if wh and gh and high > 1:
+            adj[high] = adj.get(high, 0.0) + a * wh * gh
     for k, extra in enumerate(gaps.exclusive_sums(flows)):
         if extra:
             g0[k] += extra

@@ -55,8 +55,9 @@ lists_reverse([H|T], Acc, Reversed) :- lists_reverse(T, [H|Acc], Reversed).
 
 % nth0(?Index, ?List, ?Elem) and nth1/3: Elem is at 0- or 1-based Index.
 % nth0/4 and nth1/4 also give Rest, the list without that element.
-% With Index unbound they enumerate; with Index bound they stop walking the
-% list once past it, so a partial list does not make them run forever.
+% With Index unbound they enumerate (endlessly on a partial list, as in SWI);
+% with Index bound they stop walking the list once past it, so a partial list
+% does not make them run forever.
 nth0(Index, List, Elem) :- lists_nth(List, 0, Index, Elem, _).
 nth1(Index, List, Elem) :- lists_nth(List, 1, Index, Elem, _).
 nth0(Index, List, Elem, Rest) :- lists_nth(List, 0, Index, Elem, Rest).

@@ -1,0 +1,121 @@
+"""End-to-end tests of ``python -m doorlog.cli``, through a real subprocess.
+
+Scripts written for ``problog`` parse its output and its error lines, so the
+command line's layout, exit codes and stderr are part of the interface; these
+tests pin them down from outside the process, as a user's script sees them.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+import re
+import subprocess
+import sys
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+SRC = ROOT / "src"
+
+PROGRAM = """\
+0.5::a.
+q(2) :- a.
+q(10).
+1/3::r.
+query(q(2)).
+query(q(10)).
+query(r).
+"""
+
+
+def doorlog(cwd: pathlib.Path, *args: str) -> subprocess.CompletedProcess[str]:
+    """Run the CLI in ``cwd`` with the repo's src first on PYTHONPATH."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(SRC), env.get("PYTHONPATH")) if p)
+    return subprocess.run([sys.executable, "-m", "doorlog.cli", *args], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=60)
+
+
+def write(tmp_path: pathlib.Path, text: str | bytes, name: str = "model.pl") -> str:
+    path = tmp_path / name
+    if isinstance(text, bytes):
+        path.write_bytes(text)
+    else:
+        path.write_text(text, encoding="utf-8")
+    return name
+
+
+def test_text_output_has_problogs_layout(tmp_path):
+    result = doorlog(tmp_path, "query", write(tmp_path, PROGRAM))
+    assert result.returncode == 0, result.stderr
+    # Atoms right-aligned to the widest, ":", TAB, "%.8g" left-justified to 10,
+    # lines in plain string order of the atom (q(10) before q(2)).
+    assert result.stdout == (
+        "q(10):\t1         \n"
+        " q(2):\t0.5       \n"
+        "    r:\t0.33333333\n"
+    )
+
+
+def test_json_output_maps_atoms_to_probabilities(tmp_path):
+    result = doorlog(tmp_path, "query", write(tmp_path, PROGRAM), "--format", "json")
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout) == pytest.approx(
+        {"q(10)": 1.0, "q(2)": 0.5, "r": 1 / 3}, abs=1e-12)
+
+
+def test_prolog_output_lists_results_in_query_order(tmp_path):
+    result = doorlog(tmp_path, "query", write(tmp_path, PROGRAM), "--format", "prolog")
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    matches = [re.fullmatch(r"problog_result\((.+), (\S+)\)\.", line) for line in lines]
+    assert all(matches), lines
+    assert [m[1] for m in matches] == ["q(2)", "q(10)", "r"]
+    values = [m[2] for m in matches]
+    assert [repr(float(v)) for v in values] == values  # full-precision repr floats
+    assert [float(v) for v in values] == pytest.approx([0.5, 1.0, 1 / 3], abs=1e-12)
+
+
+ERRORS = {
+    "syntax": ("b :- a(.\n", None),
+    "unknown predicate": ("b :- a.\nquery(b).\n", "UnknownClause"),
+    "probability over 1": ("1.5::a.\nquery(a).\n", None),
+    "inconsistent evidence": ("0.5::a.\nevidence(a, true).\nevidence(a, false).\nquery(a).\n",
+                              "InconsistentEvidenceError"),
+    "missing file": (None, None),
+    "not UTF-8": (b"\xff\xfe0.5::a.", None),
+}
+
+
+@pytest.mark.parametrize("case", ERRORS)
+def test_errors_are_one_line_on_stderr_with_exit_1(tmp_path, case):
+    text, class_name = ERRORS[case]
+    name = "missing.pl" if text is None else write(tmp_path, text)
+    result = doorlog(tmp_path, "query", name)
+    assert result.returncode == 1
+    assert result.stdout == ""
+    assert "Traceback" not in result.stderr
+    lines = result.stderr.splitlines()
+    assert re.fullmatch(r"[A-Z][A-Za-z0-9]*: \S.*", lines[0]), lines
+    if class_name:
+        assert lines[0].startswith(f"{class_name}: ")
+    if case == "syntax" and len(lines) > 1:
+        # The source line and a caret under column 7, the unmatched "(".
+        assert lines[1:] == ["b :- a(.", " " * 6 + "^"]
+    else:
+        assert len(lines) == 1, lines
+
+
+def test_readme_example_gives_a_distribution_over_actions(tmp_path):
+    result = doorlog(tmp_path, "query", str(ROOT / "examples" / "door_action.pl"))
+    assert result.returncode == 0, result.stderr
+    probabilities = {}
+    for line in result.stdout.splitlines():
+        atom, value = line.split(":\t")
+        probabilities[atom.strip()] = float(value)
+    actions = {atom: p for atom, p in probabilities.items() if atom.startswith("action(")}
+    assert len(actions) >= 2, result.stdout
+    assert all(0.0 <= p <= 1.0 for p in actions.values())
+    assert sum(actions.values()) == pytest.approx(1.0, abs=1e-7)  # %.8g rounding
