@@ -167,3 +167,20 @@ def test_unbounded_call_depth_stops_with_a_clear_error() -> None:
     text = "p(N) :- M is N + 1, p(M). query(p(0))."
     with pytest.raises(GroundingLimitError, match="p/1"):
         Program.from_string(text).query(limits=GroundingLimits(max_depth=2000))
+
+
+def test_consult_relative_to_the_program_folder(tmp_path) -> None:
+    (tmp_path / "facts.pl").write_text("0.25::coin.\n")
+    (tmp_path / "more.pl").write_text("0.5::dice.\n")
+    main = tmp_path / "main.pl"
+    main.write_text(":- consult(facts).\n:- ['more.pl'].\nboth :- coin, dice.\nquery(both).\n")
+    assert Program.from_file(main).query() == approx({"both": 0.125})
+
+
+def test_learnable_annotation_with_a_start_value_acts_as_the_value() -> None:
+    assert run("t(0.3)::a. query(a).") == approx({"a": 0.3})
+
+
+def test_query_variables_get_every_ground_answer_once() -> None:
+    text = "p(1). p(2). 0.5::q(X) :- p(X). query(q(_)). query(q(1))."
+    assert run(text) == approx({"q(1)": 0.5, "q(2)": 0.5})

@@ -14,10 +14,11 @@ from pathlib import Path
 
 from doorlog.errors import DoorlogError, NonGroundQuery, UnknownClause
 from doorlog.grounding.builtins import BUILTINS
-from doorlog.grounding.clausedb import ClauseDB, load_clauses, read_source
+from doorlog.grounding.clausedb import ClauseDB
 from doorlog.grounding.engine import CONTROL, Grounder, GroundingLimits
 from doorlog.inference import Observation, conditional_probabilities
-from doorlog.parser import parse_program, parse_term
+from doorlog.loader import load_file, load_text
+from doorlog.parser import parse_term
 from doorlog.terms import Term, Term_, Var, is_ground
 
 QueryLike = str | Term
@@ -35,15 +36,13 @@ class Program:
     def from_string(cls, text: str, folder: str | Path | None = None,
                     name: str | None = None) -> Program:
         db = ClauseDB()
-        load_clauses(db, parse_program(text, name), Path(folder) if folder else None)
+        load_text(db, text, name, Path(folder) if folder else None)
         return cls(db, name or "<string>")
 
     @classmethod
     def from_file(cls, path: str | Path) -> Program:
-        path = Path(path)
         db = ClauseDB()
-        db.loaded.add(path.resolve())
-        load_clauses(db, parse_program(read_source(path), str(path)), path.resolve().parent)
+        load_file(db, Path(path))
         return cls(db, str(path))
 
     def query(

@@ -31,11 +31,12 @@ from doorlog.errors import Location
 class Var:
     """A logic variable.  Two ``Var`` objects are the same variable only if identical."""
 
-    __slots__ = ("name",)
+    __slots__ = ("name", "serial")
     _fresh = itertools.count()
 
     def __init__(self, name: str | None = None):
-        self.name = name if name is not None else f"_{next(Var._fresh)}"
+        self.serial = next(Var._fresh)  # creation order: the standard order of variables
+        self.name = name if name is not None else f"_{self.serial}"
 
     def __repr__(self) -> str:
         return self.name

@@ -13,7 +13,8 @@ text                            kind        meaning
 
 Probabilities stay terms until grounding, because they may be arithmetic
 (``1/3::d``) or bound by the body (``P::a(P) :- w(P)``).  A learnable
-annotation ``t(_)`` / ``t(0.3)`` is kept as such for the learner.
+annotation ``t(_)`` / ``t(0.3)`` is kept as such for the learner.  Reading
+files and running directives is the loader's job (``doorlog.loader``).
 """
 
 from __future__ import annotations
@@ -22,10 +23,8 @@ import enum
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from doorlog.errors import DoorlogError, InvalidFileError, Location, ParseError
-from doorlog.terms import TRUE, Term, Term_, Var, list_items, variables
-
-LIBRARY = Path(__file__).resolve().parent.parent / "library"
+from doorlog.errors import DoorlogError, Location, ParseError
+from doorlog.terms import TRUE, Term, Term_, Var, variables
 
 
 class Kind(enum.Enum):
@@ -121,23 +120,7 @@ def _indexable(arg: Term_) -> bool:
     return type(arg) is not Var and not (type(arg) is Term and arg.args)
 
 
-# --- loading parsed clauses ----------------------------------------------------
-
-
-def load_clauses(db: ClauseDB, clauses: list[Term_], folder: Path | None) -> None:
-    """Add parsed clause terms to ``db``, executing the load directives."""
-    for term in clauses:
-        if type(term) is not Term:
-            raise DoorlogError(f"Not a clause: {term}", getattr(term, "location", None))
-        if term.functor == ":-" and term.arity == 1:
-            _directive(db, term.args[0], folder, term.location)
-        elif term.functor == ":-" and term.arity == 2:
-            _add_clause(db, term.args[0], term.args[1], term.location)
-        else:
-            _add_clause(db, term, TRUE, term.location)
-
-
-def _add_clause(db: ClauseDB, head: Term_, body: Term_, location: Location | None) -> None:
+def add_clause(db: ClauseDB, head: Term_, body: Term_, location: Location | None) -> None:
     if type(head) is Term and head.functor == "::" and head.arity == 2:
         prob, atom = head.args
         _check_head(atom, location)
@@ -174,62 +157,3 @@ def _disjuncts(term: Term_) -> list[Term_]:
 def _check_head(head: Term_, location: Location | None) -> None:
     if type(head) is not Term:
         raise DoorlogError(f"Invalid clause head: {head}", location)
-
-
-def _directive(db: ClauseDB, goal: Term_, folder: Path | None, location) -> None:
-    if type(goal) is Term and goal.functor == "use_module" and goal.arity == 1:
-        _use_module(db, goal.args[0], folder, location)
-    elif type(goal) is Term and goal.functor == "consult" and goal.arity == 1:
-        for target in list_items(goal.args[0])[0] or [goal.args[0]]:
-            _consult(db, _resolve(target, folder, location), location)
-    elif type(goal) is Term and goal.functor == "." and goal.arity == 2:
-        for target in list_items(goal)[0]:
-            _consult(db, _resolve(target, folder, location), location)
-    else:
-        raise DoorlogError(f"Unsupported directive :- {goal}", location)
-
-
-def _use_module(db: ClauseDB, spec: Term_, folder: Path | None, location) -> None:
-    if type(spec) is Term and spec.functor == "library" and spec.arity == 1:
-        name = str(spec.args[0]).strip("'")
-        path = LIBRARY / f"{name}.pl"
-        if not path.exists():
-            raise DoorlogError(f"Unknown library '{name}'", location)
-        _consult(db, path, location)
-    else:
-        _consult(db, _resolve(spec, folder, location), location)
-
-
-def _resolve(target: Term_, folder: Path | None, location) -> Path:
-    name = target.value if hasattr(target, "value") else getattr(target, "functor", None)
-    if not isinstance(name, str):
-        raise DoorlogError(f"Not a file name: {target}", location)
-    path = Path(name)
-    if not path.is_absolute():
-        path = (folder or Path.cwd()) / path
-    if not path.exists() and path.suffix != ".pl":
-        path = path.with_name(path.name + ".pl")
-    return path
-
-
-def _consult(db: ClauseDB, path: Path, location) -> None:
-    path = path.resolve()
-    if path in db.loaded:
-        return
-    db.loaded.add(path)
-    from doorlog.parser import parse_program  # the parser sits upstream of grounding
-
-    load_clauses(db, parse_program(read_source(path, location), str(path)), path.parent)
-
-
-def read_source(path: Path, location: Location | None = None) -> str:
-    """A program file's text, with a clear error for missing or non-UTF-8 files."""
-    try:
-        return path.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise InvalidFileError(f"No such file: '{path}'", location) from None
-    except UnicodeDecodeError as err:
-        raise InvalidFileError(
-            f"File '{path}' is not UTF-8 text (byte {err.start})", location) from None
-    except OSError as err:
-        raise InvalidFileError(f"Cannot read '{path}': {err.strerror}", location) from None

@@ -63,7 +63,7 @@ def _token(term: Term_) -> Token:
     if kind is String:
         return (_STRING, term.value)
     if kind is Var:
-        return (_VAR, id(term))
+        return (_VAR, term.serial)
     raise TypeError(f"not a term: {term!r}")
 
 
