@@ -99,7 +99,7 @@ class Term:
     saw the term; it takes no part in equality.
     """
 
-    __slots__ = ("functor", "args", "quoted", "location", "_hash")
+    __slots__ = ("functor", "args", "quoted", "location", "ground", "_hash")
 
     def __init__(
         self,
@@ -112,6 +112,7 @@ class Term:
         self.args = args
         self.quoted = quoted
         self.location = location
+        self.ground = all(type(a) is not Var and (type(a) is not Term or a.ground) for a in args)
         self._hash = hash((functor, quoted, len(args), *(hash(a) for a in args)))
 
     @property
@@ -198,14 +199,8 @@ def list_items(term: Term_) -> tuple[list[Term_], Term_]:
 
 
 def is_ground(term: Term_) -> bool:
-    stack = [term]
-    while stack:
-        t = stack.pop()
-        if type(t) is Var:
-            return False
-        if type(t) is Term and t.args:
-            stack.extend(t.args)
-    return True
+    kind = type(term)
+    return kind is not Var and (kind is not Term or term.ground)
 
 
 def variables(term: Term_) -> list[Var]:

@@ -32,8 +32,8 @@ def unify(a: Term_, b: Term_, bindings: Bindings, lenient_quotes: bool = False) 
 
     ``bindings`` may be partly extended on failure: pass a copy when the old
     bindings must survive.  ``lenient_quotes`` lets ``'plain'`` unify with
-    ``plain`` (ProbLog's ``=/2``); clause matching keeps them apart.
-    No occurs check, as in ProbLog.
+    ``plain`` (ProbLog's ``=/2``); clause matching keeps them apart.  With the
+    occurs check, ``X = f(X)`` fails instead of building an infinite term.
     """
     stack = [(a, b)]
     while stack:
@@ -43,10 +43,11 @@ def unify(a: Term_, b: Term_, bindings: Bindings, lenient_quotes: bool = False) 
         if x is y:
             continue
         tx, ty = type(x), type(y)
-        if tx is Var:
-            bindings[x] = y
-        elif ty is Var:
-            bindings[y] = x
+        if tx is Var or ty is Var:
+            var, value = (x, y) if tx is Var else (y, x)
+            if type(value) is Term and not value.ground and _occurs(var, value, bindings):
+                return False
+            bindings[var] = value
         elif tx is Term and ty is Term:
             if x.functor != y.functor or len(x.args) != len(y.args):
                 return False
@@ -56,6 +57,17 @@ def unify(a: Term_, b: Term_, bindings: Bindings, lenient_quotes: bool = False) 
         elif x != y:
             return False
     return True
+
+
+def _occurs(var: Var, term: Term_, bindings: Bindings) -> bool:
+    stack = [term]
+    while stack:
+        t = walk(stack.pop(), bindings)
+        if t is var:
+            return True
+        if type(t) is Term and not t.ground:
+            stack.extend(t.args)
+    return False
 
 
 def substitute(term: Term_, bindings: Bindings) -> Term_:
