@@ -22,13 +22,18 @@ def load_text(db: ClauseDB, text: str, file: str | None, folder: Path | None) ->
     load_clauses(db, parse_program(text, file), folder)
 
 
-def load_file(db: ClauseDB, path: Path, location: Location | None = None) -> None:
-    """Load a program file once (later loads of the same file are no-ops)."""
+def load_file(db: ClauseDB, path: Path, location: Location | None = None,
+              main: bool = True) -> None:
+    """Load a program file once (later loads of the same file are no-ops).
+
+    Positions in the main file are plain ``L:C``, as ProbLog writes them;
+    positions in consulted files also name the file.
+    """
     path = path.resolve()
     if path in db.loaded:
         return
     db.loaded.add(path)
-    load_text(db, read_source(path, location), str(path), path.parent)
+    load_text(db, read_source(path, location), None if main else str(path), path.parent)
 
 
 def load_clauses(db: ClauseDB, clauses: list[Term_], folder: Path | None) -> None:
@@ -49,10 +54,10 @@ def _directive(db: ClauseDB, goal: Term_, folder: Path | None, location) -> None
         _use_module(db, goal.args[0], folder, location)
     elif type(goal) is Term and goal.functor == "consult" and goal.arity == 1:
         for target in list_items(goal.args[0])[0] or [goal.args[0]]:
-            load_file(db, _resolve(target, folder, location), location)
+            load_file(db, _resolve(target, folder, location), location, main=False)
     elif type(goal) is Term and goal.functor == "." and goal.arity == 2:
         for target in list_items(goal)[0]:
-            load_file(db, _resolve(target, folder, location), location)
+            load_file(db, _resolve(target, folder, location), location, main=False)
     else:
         raise DoorlogError(f"Unsupported directive :- {goal}", location)
 
@@ -63,9 +68,9 @@ def _use_module(db: ClauseDB, spec: Term_, folder: Path | None, location) -> Non
         path = LIBRARY / f"{name}.pl"
         if not path.exists():
             raise DoorlogError(f"Unknown library '{name}'", location)
-        load_file(db, path, location)
+        load_file(db, path, location, main=False)
     else:
-        load_file(db, _resolve(spec, folder, location), location)
+        load_file(db, _resolve(spec, folder, location), location, main=False)
 
 
 def _resolve(target: Term_, folder: Path | None, location) -> Path:

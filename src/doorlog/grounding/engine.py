@@ -96,6 +96,8 @@ class Frame:
     table: Table
     steps: Generator
     mode: Mode
+    site: Location | None
+    """Where the caller's negation or findall/3 is written, for cycle errors."""
     answers_at_start: int = 0
     reads_at_start: int = 0
     passes: int = 0
@@ -141,7 +143,7 @@ class Grounder:
     def _run(self, root: Table) -> None:
         stack: list[Frame] = []
         tarjan: list[Table] = []
-        self._push(root, Mode.CALL, stack, tarjan)
+        self._push(root, Mode.CALL, None, stack, tarjan)
         reply = None
         while stack:
             frame = stack[-1]
@@ -150,12 +152,13 @@ class Grounder:
             except StopIteration:
                 reply = self._finish(frame, stack, tarjan)
                 continue
-            goal, mode = request
-            reply = self._serve(goal, mode, frame, stack, tarjan)
+            goal, mode, site = request
+            reply = self._serve(goal, mode, site, frame, stack, tarjan)
             if reply is _PUSHED:
                 reply = None
 
-    def _push(self, table: Table, mode: Mode, stack: list[Frame], tarjan: list[Table]) -> None:
+    def _push(self, table: Table, mode: Mode, site: Location | None, stack: list[Frame],
+              tarjan: list[Table]) -> None:
         if len(stack) >= self.limits.max_depth:
             raise GroundingLimitError(
                 f"Grounding exceeded the depth limit of {self.limits.max_depth} nested calls "
@@ -165,10 +168,10 @@ class Grounder:
         table.index = table.low = self._dfs_counter
         self._dfs_counter += 1
         tarjan.append(table)
-        stack.append(Frame(table, self._evaluate(table), mode,
+        stack.append(Frame(table, self._evaluate(table), mode, site,
                            self._answer_count, self._incomplete_reads))
 
-    def _serve(self, goal: Term, mode: Mode, frame: Frame, stack, tarjan):
+    def _serve(self, goal: Term, mode: Mode, site, frame: Frame, stack, tarjan):
         """Answer a request for the answers of ``goal``, or push its table."""
         table = self._table(goal, goal.location)
         status = table.status
@@ -176,12 +179,12 @@ class Grounder:
             return self._answer_list(table)
         if status is Status.ACTIVE or status is Status.EVALUATED:
             if mode is not Mode.CALL:
-                raise self._cycle_error(mode, table, goal, stack)
+                raise self._cycle_error(mode, table, goal, site, stack)
             caller = frame.table
             caller.low = min(caller.low, table.index)
             self._incomplete_reads += 1
             return self._answer_list(table)
-        self._push(table, mode, stack, tarjan)
+        self._push(table, mode, site, stack, tarjan)
         return _PUSHED
 
     def _finish(self, frame: Frame, stack: list[Frame], tarjan: list[Table]):
@@ -191,7 +194,7 @@ class Grounder:
             table.status = Status.EVALUATED
             stack.pop()
             if frame.mode is not Mode.CALL:
-                raise self._cycle_error(frame.mode, table, table.goal, stack)
+                raise self._cycle_error(frame.mode, table, table.goal, frame.site, stack)
             caller = stack[-1].table
             caller.low = min(caller.low, table.low)
             return self._answer_list(table)
@@ -227,11 +230,11 @@ class Grounder:
         answers = list(table.answers.values())
         return str(answers[-1][0]) if answers else str(table.goal)
 
-    def _cycle_error(self, mode: Mode, table: Table, goal: Term, stack: list[Frame]):
+    def _cycle_error(self, mode: Mode, table: Table, goal: Term, site, stack: list[Frame]):
         """A negation or findall/3 whose goal depends on the caller itself."""
         names = [str(f.table.goal) for f in stack if f.table.index >= table.low]
         cycle = " -> ".join(names + [str(goal)])
-        location = goal.location or table.location
+        location = site or goal.location or table.location
         if mode is Mode.NEGATION:
             return NegativeCycle(f"Negative cycle detected: {goal} depends on its own "
                                  f"negation ({cycle})", location)
@@ -344,7 +347,7 @@ class Grounder:
             return [(ext, ()) for ext in builtin(goal.args, goal)]
         if goal.key not in self.db:
             raise UnknownClause(f"No clauses found for '{goal.signature}'", goal.location)
-        answers = yield (goal, Mode.CALL)
+        answers = yield (goal, Mode.CALL, goal.location)
         return _match_answers(goal, answers)
 
     def _solve_control(self, goal: Term, signature):
@@ -383,7 +386,7 @@ class Grounder:
         if (goal.functor, goal.arity) not in CONTROL and goal.key not in self.db \
                 and (goal.functor, goal.arity) not in BUILTINS:
             raise UnknownClause(f"No clauses found for '{goal.signature}'", goal.location)
-        return (yield (goal, mode))
+        return (yield (goal, mode, location))
 
     def _negation(self, goal: Term_, location: Location | None):
         answers = yield from self._sub_answers(goal, location, Mode.NEGATION)
