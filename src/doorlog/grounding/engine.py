@@ -81,6 +81,8 @@ class Table:
     status: Status = Status.NEW
     index: int = -1
     low: int = -1
+    final: list[tuple[Term_, int]] | None = None
+    """The answer list once the table is complete (it no longer changes)."""
 
 
 class Mode(enum.Enum):
@@ -242,8 +244,13 @@ class Grounder:
                                       f"{cycle}", location)
 
     def _answer_list(self, table: Table) -> Answers:
+        if table.final is not None:
+            return table.final
         certain = self.program.is_certain
-        return [(term, 0 if certain(node) else node) for term, node in table.answers.values()]
+        answers = [(term, 0 if certain(node) else node) for term, node in table.answers.values()]
+        if table.status is Status.COMPLETE:
+            table.final = answers
+        return answers
 
     # --- evaluating one table --------------------------------------------------------
 
