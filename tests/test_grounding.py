@@ -30,8 +30,14 @@ def test_only_the_relevant_part_is_grounded():
 
 def test_duplicate_derivations_share_one_node_with_one_body():
     g = grounder("0.3::a. p :- a. p :- a.")
-    (_, node), = g.solve(parse_term("p"))
-    assert len(g.program.bodies[node]) == 1
+    (_, lit), = g.solve(parse_term("p"))
+    assert len(g.program.bodies[g.program.find_atom(parse_term("p"))]) == 1
+    assert lit in g.program.choices  # p stands for the fact a itself
+
+
+def test_findall_answers_with_one_literal_stand_or_fall_together():
+    g = grounder("d(1). d(2). 0.4::b(3). n(N) :- findall(X-Y, (b(X), d(Y)), L), length(L, N).")
+    assert answers(g, "n(_)") == ["n(0)", "n(2)"]
 
 
 def test_certain_answers_have_the_true_literal():

@@ -184,3 +184,16 @@ def test_learnable_annotation_with_a_start_value_acts_as_the_value() -> None:
 def test_query_variables_get_every_ground_answer_once() -> None:
     text = "p(1). p(2). 0.5::q(X) :- p(X). query(q(_)). query(q(1))."
     assert run(text) == approx({"q(1)": 0.5, "q(2)": 0.5})
+
+
+def test_evidence_removes_open_answers_that_only_cycles_could_support() -> None:
+    # ProbLog grounds with the evidence applied: path answers that need the
+    # falsified edge have no proof left and are not listed.
+    text = ("e(1,2). e(2,3). 1/3::e(3,1). p(X,Y) :- e(X,Y). p(X,Y) :- p(X,Z), p(Z,Y)."
+            " query(p(_,_)). evidence(\\+e(3,1)).")
+    assert run(text) == approx({"p(1,2)": 1.0, "p(2,3)": 1.0, "p(1,3)": 1.0})
+
+
+def test_cycle_through_an_annotated_disjunction_head() -> None:
+    text = ("0.837::x; 0.061::y. a :- b. b :- c. c :- a. c :- x. query(c).")
+    assert run(text) == approx({"c": 0.837})

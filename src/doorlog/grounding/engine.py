@@ -247,10 +247,12 @@ class Grounder:
         if table.final is not None:
             return table.final
         certain = self.program.is_certain
-        answers = [(term, 0 if certain(node) else node) for term, node in table.answers.values()]
-        if table.status is Status.COMPLETE:
-            table.final = answers
-        return answers
+        if table.status is not Status.COMPLETE:
+            return [(term, 0 if certain(node) else node) for term, node in table.answers.values()]
+        simplest = self.program.simplest_literal
+        table.final = [(term, 0 if certain(node) else simplest(node))
+                       for term, node in table.answers.values()]
+        return table.final
 
     # --- evaluating one table --------------------------------------------------------
 
@@ -288,10 +290,12 @@ class Grounder:
     def _choice(self, clause: Clause, answer: Term_, prob: Term_, key_vars: Term,
                 location: Location | None) -> int:
         """The choice node of a probabilistic clause's ground instance."""
-        instance = answer if clause.kind is Kind.FACT else key_vars
-        if not is_ground(instance):
+        if not is_ground(answer):
             raise NonGroundProbabilisticClause(
                 "Encountered a non-ground probabilistic clause", location or clause.location)
+        instance = answer if clause.kind is Kind.FACT else key_vars
+        if not is_ground(instance):  # a variable local to a negation stays open
+            instance = variant_key(instance)
         if clause.kind is Kind.AD:
             group_key = (clause.group, instance)
             key = (group_key, clause.head_position)
@@ -438,7 +442,8 @@ class Grounder:
             b: Bindings = {}
             unify(goal, rename(term, {}), b)
             items.append((substitute(template, b), lit))
-        uncertain = [i for i, (_, lit) in enumerate(items) if lit]
+        # Answers with the same literal stand or fall together: one bit each.
+        uncertain = list(dict.fromkeys(lit for _, lit in items if lit))
         if len(uncertain) > self.limits.max_findall_choices:
             raise GroundingLimitError(
                 f"findall/3 over {len(uncertain)} probabilistic answers would need "
@@ -446,9 +451,9 @@ class Grounder:
                 location)
         solutions = []
         for mask in range(2 ** len(uncertain)):
-            chosen = {i for bit, i in enumerate(uncertain) if mask >> bit & 1}
-            elements = [t for i, (t, lit) in enumerate(items) if not lit or i in chosen]
-            lits = tuple(items[i][1] if i in chosen else -items[i][1] for i in uncertain)
+            chosen = {lit for bit, lit in enumerate(uncertain) if mask >> bit & 1}
+            elements = [t for t, lit in items if not lit or lit in chosen]
+            lits = tuple(lit if lit in chosen else -lit for lit in uncertain)
             b = {}
             if unify(result, make_list(elements), b):
                 solutions.append((b, lits))

@@ -110,6 +110,25 @@ class GroundProgram:
         """True if the atom has the empty body, i.e. holds in every world."""
         return TRUE in self.bodies[atom]
 
+    def simplest_literal(self, node: int) -> int:
+        """The literal an atom stands for once its definition is final.
+
+        An atom whose only body is one literal is that literal, so equal
+        answers reached through different wrappers (e.g. the instances of a
+        findall/3 goal) get equal literals.  Only call this for atoms whose
+        bodies can no longer grow.
+        """
+        lit = node
+        for _ in range(len(self.bodies) + 1):
+            bodies = self.bodies.get(abs(lit))
+            if not bodies or len(bodies) != 1:
+                return lit
+            (body,) = bodies
+            if len(body) != 1:
+                return lit
+            lit = body[0] if lit > 0 else -body[0]
+        return node  # a cycle of single-literal atoms: keep the atom itself
+
     def check_groups(self) -> None:
         """Reject annotated disjunctions whose reached heads sum to more than 1."""
         for group in self.groups:
@@ -128,41 +147,58 @@ class GroundProgram:
         return [abs(lit) for body in self.bodies[node] for lit in body]
 
     def forced_false(self, literals: list[int]) -> set[int]:
-        """Atoms that the evidence literals make false in every world (unit propagation).
+        """Atoms that the evidence literals make false in every world.
 
-        ProbLog drops such atoms from the answers of open queries.  Falsity
-        spreads down (a false atom's single-literal bodies are false, a true
-        atom's only body is true) and up (an atom all of whose bodies contain a
-        false literal is false), until nothing changes.
+        ProbLog grounds with the evidence applied, so such atoms are no answers
+        of open queries.  Falsity spreads down (a false atom's single-literal
+        bodies are false, a true atom's only body is true) and up: an atom is
+        false when no proof survives, even through cycles (the atoms outside
+        the least model in which every unforced choice is true).
         """
         false_nodes = {-lit for lit in literals if lit < 0}
         true_nodes = {lit for lit in literals if lit > 0}
+        while True:
+            forced = self._force_down(false_nodes, true_nodes)
+            possible = self._possible(false_nodes, true_nodes)
+            unsupported = {a for a in self.bodies if a not in possible} - false_nodes
+            if not forced and not unsupported:
+                return false_nodes
+            false_nodes |= unsupported
 
-        def force(lit: int, value: bool) -> bool:
-            target = true_nodes if (lit > 0) == value else false_nodes
-            if abs(lit) in target:
+    def _force_down(self, false_nodes: set[int], true_nodes: set[int]) -> bool:
+        changed = False
+        for atom in list(false_nodes):
+            for body in self.bodies.get(atom, ()):
+                if len(body) == 1:
+                    changed |= _force(body[0], False, false_nodes, true_nodes)
+        for atom in list(true_nodes):
+            bodies = self.bodies.get(atom, {})
+            if len(bodies) == 1:
+                for lit in next(iter(bodies)):
+                    changed |= _force(lit, True, false_nodes, true_nodes)
+        return changed
+
+    def _possible(self, false_nodes: set[int], true_nodes: set[int]) -> set[int]:
+        """Atoms with a proof when every choice not forced false is true."""
+        possible: set[int] = set()
+
+        def holds(lit: int) -> bool:
+            node = abs(lit)
+            if lit < 0:
+                return node not in true_nodes
+            if node in false_nodes:
                 return False
-            target.add(abs(lit))
-            return True
-
-        def is_false(lit: int) -> bool:
-            return (lit > 0 and lit in false_nodes) or (lit < 0 and -lit in true_nodes)
+            return node in self.choices or node in possible
 
         changed = True
         while changed:
             changed = False
             for atom, bodies in self.bodies.items():
-                if atom in false_nodes:
-                    for body in bodies:
-                        if len(body) == 1:
-                            changed |= force(body[0], False)
-                elif atom in true_nodes and len(bodies) == 1:
-                    for lit in next(iter(bodies)):
-                        changed |= force(lit, True)
-                elif bodies and all(any(is_false(lit) for lit in body) for body in bodies):
-                    false_nodes.add(atom)
+                if atom not in possible and atom not in false_nodes and any(
+                        all(holds(lit) for lit in body) for body in bodies):
+                    possible.add(atom)
                     changed = True
-        return false_nodes
+        return possible
 
     def relevant_nodes(self, roots: list[int]) -> list[int]:
         """Every node reachable from the roots, in depth-first discovery order."""
@@ -175,3 +211,12 @@ class GroundProgram:
             seen[node] = None
             stack.extend(reversed([c for c in self.children(node) if c not in seen]))
         return list(seen)
+
+
+def _force(lit: int, value: bool, false_nodes: set[int], true_nodes: set[int]) -> bool:
+    """Record that a literal has a value in every world; False if already known."""
+    target = true_nodes if (lit > 0) == value else false_nodes
+    if abs(lit) in target:
+        return False
+    target.add(abs(lit))
+    return True
