@@ -197,3 +197,14 @@ def test_evidence_removes_open_answers_that_only_cycles_could_support() -> None:
 def test_cycle_through_an_annotated_disjunction_head() -> None:
     text = ("0.837::x; 0.061::y. a :- b. b :- c. c :- a. c :- x. query(c).")
     assert run(text) == approx({"c": 0.837})
+
+
+def test_answers_that_hold_in_no_world_are_left_out() -> None:
+    # b(2) and not b(2): ProbLog drops the answer l(2) rather than printing 0.
+    text = "0.33::b(X) :- between(1, 2, X). l(X) :- b(X), \\+ b(2). query(l(_))."
+    assert run(text) == approx({"l(1)": 0.33 * 0.67})
+
+
+def test_findall_result_must_be_a_list_or_a_variable() -> None:
+    with pytest.raises(CallModeError):
+        run("b(2). l(L) :- findall(X, b(X), L). m :- l(1). query(m).")

@@ -40,7 +40,7 @@ from doorlog.grounding.builtins import BUILTINS
 from doorlog.grounding.clausedb import Clause, ClauseDB, Kind, is_learnable
 from doorlog.grounding.ground_program import GroundProgram
 from doorlog.grounding.unify import Bindings, rename, substitute, unify, variant_key
-from doorlog.terms import Number, Term, Term_, Var, is_ground, make_list
+from doorlog.terms import NIL, Number, Term, Term_, Var, is_ground, list_items, make_list
 
 Literals = tuple[int, ...]
 Solution = tuple[Bindings, Literals]
@@ -276,6 +276,10 @@ class Grounder:
                 self._add_answer(table, answer, lits)
 
     def _add_answer(self, table: Table, answer: Term_, lits: Literals) -> None:
+        if len(lits) > 1:
+            lits = tuple(dict.fromkeys(lits))
+            if any(-lit in lits for lit in lits):
+                return  # x and not x: this derivation holds in no world
         key = answer if is_ground(answer) else variant_key(answer)
         node = self.program.atom_node(key)
         self.program.add_body(node, lits)
@@ -436,6 +440,10 @@ class Grounder:
 
     def _findall(self, template: Term_, goal: Term_, result: Term_, location):
         """A list per possible world: the template of every answer true in it."""
+        _, tail = list_items(result)
+        if type(tail) is not Var and tail != NIL:
+            raise CallModeError(f"findall/3 needs a variable or a list as its result, "
+                                f"not {result}", location)
         answers = yield from self._sub_answers(goal, location, Mode.AGGREGATE)
         items = []
         for term, lit in answers:
