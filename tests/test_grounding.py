@@ -31,8 +31,7 @@ def test_only_the_relevant_part_is_grounded():
 def test_duplicate_derivations_share_one_node_with_one_body():
     g = grounder("0.3::a. p :- a. p :- a.")
     (_, lit), = g.solve(parse_term("p"))
-    assert len(g.program.bodies[g.program.find_atom(parse_term("p"))]) == 1
-    assert lit in g.program.choices  # p stands for the fact a itself
+    assert len(g.program.bodies[lit]) == 1
 
 
 def test_findall_answers_with_one_literal_stand_or_fall_together():

@@ -247,12 +247,10 @@ class Grounder:
         if table.final is not None:
             return table.final
         certain = self.program.is_certain
-        if table.status is not Status.COMPLETE:
-            return [(term, 0 if certain(node) else node) for term, node in table.answers.values()]
-        simplest = self.program.simplest_literal
-        table.final = [(term, 0 if certain(node) else simplest(node))
-                       for term, node in table.answers.values()]
-        return table.final
+        answers = [(term, 0 if certain(node) else node) for term, node in table.answers.values()]
+        if table.status is Status.COMPLETE:
+            table.final = answers
+        return answers
 
     # --- evaluating one table --------------------------------------------------------
 
@@ -446,10 +444,11 @@ class Grounder:
                                 f"not {result}", location)
         answers = yield from self._sub_answers(goal, location, Mode.AGGREGATE)
         items = []
+        simplest = self.program.simplest_literal  # the goal's table is complete
         for term, lit in answers:
             b: Bindings = {}
             unify(goal, rename(term, {}), b)
-            items.append((substitute(template, b), lit))
+            items.append((substitute(template, b), simplest(lit) if lit else 0))
         # Answers with the same literal stand or fall together: one bit each.
         uncertain = list(dict.fromkeys(lit for _, lit in items if lit))
         if len(uncertain) > self.limits.max_findall_choices:
