@@ -1,22 +1,25 @@
-"""Compile a (possibly cyclic) formula into BDDs by TP-compilation.
+"""Compile a (possibly cyclic) formula into BDDs, one atom set at a time.
 
 Atom definitions are compiled bottom-up, one strongly connected set of atoms
 at a time in dependency order.  An acyclic atom is the disjunction of its
-bodies' conjunctions.  A cyclic set is solved as the least fixpoint of the
-immediate-consequence operator over BDDs (Vlasselaer et al., "Tp-Compilation
-for Inference in Probabilistic Logic Programs", IJCAI 2015): every atom starts
-false and is recomputed from the current BDDs of its bodies until no BDD
-changes.  Canonical BDDs make "no change" a comparison of node ids, and no
-cycle breaking (ProbLog's exponential step on grids) is needed.
+bodies' conjunctions.  A cyclic set gets one BDD variable per atom, its
+definitions become equations over them, and :mod:`doorlog.kc.fixpoint`
+solves them for their least solution by elimination, computing final
+functions only for the atoms used outside the set.  This replaced
+TP-compilation (iterating the immediate-consequence operator over BDDs until
+no BDD changes), whose iterates are bounded-depth approximations of every
+atom of the set and much bigger than the answers: grid 5 went from over
+120 s (12 M nodes) to about 17 s (3.4 M nodes), smokers 22 from about 60 s
+to about 12 s.  No cycle breaking (ProbLog's exponential step on grids) is
+needed either way.
 """
 
 from __future__ import annotations
 
-from collections import deque
-
 from doorlog.errors import NegativeCycle
 from doorlog.kc.bdd import BDD
 from doorlog.kc.circuit import Circuit, CircuitSize, Weights, register
+from doorlog.kc.fixpoint import least_solution
 from doorlog.kc.formula import Body, Formula
 
 
@@ -27,24 +30,58 @@ class BDDCircuit(Circuit):
     def __init__(self, formula: Formula):
         super().__init__(formula)
         self.bdd = BDD()
+        sccs = strongly_connected_atoms(formula.definitions)
         for label in formula.labels:
             self.bdd.add_var(str(label))
+        self._declare_atom_variables(sccs)
+        self._needed = self._used_outside(sccs)
         self._atoms: dict[int, int] = {}
-        for scc in strongly_connected_atoms(formula.definitions):
+        for scc in sccs:
             self._compile_scc(scc)
         constraints = self.bdd.conjoin([self._exactly_one(g) for g in formula.groups])
         self.nodes = {name: self.bdd.apply_and(self._conjunction(lits), constraints)
                       for name, lits in formula.roots.items()}
 
+    def _declare_atom_variables(self, sccs: list[list[int]]) -> None:
+        """One BDD variable per atom of a cycle, below the formula's variables.
+
+        Only the elimination's intermediate functions mention them (never a
+        result), so where they sit hardly matters: next to their bodies'
+        variables in the breadth-first order, grid 4 and 5 built the same
+        number of nodes (within 1 %), at the top twice as many.  At the bottom
+        the formula's variable ``i`` stays level ``i``.
+        """
+        self._atom_level: dict[int, int] = {}
+        for scc in sccs:
+            if self._is_cyclic(scc):
+                for atom in scc:
+                    self._atom_level[atom] = self.bdd.add_var(f"atom{atom}")
+
+    def _used_outside(self, sccs: list[list[int]]) -> set[int]:
+        """Atoms used by the roots or by an atom of another strongly connected set."""
+        scc_of = {atom: i for i, scc in enumerate(sccs) for atom in scc}
+        used = {abs(lit) for lits in self.formula.roots.values() for lit in lits}
+        for atom, bodies in self.formula.definitions.items():
+            used.update(abs(lit) for body in bodies for lit in body
+                        if scc_of.get(abs(lit), scc_of[atom]) != scc_of[atom])
+        return used
+
+    def _level_weights(self, weights: Weights) -> Weights:
+        """Weights for every BDD level: atom variables weigh (1, 0), a factor 1."""
+        if not self._atom_level:
+            return weights
+        return list(weights) + [(1.0, 0.0)] * len(self._atom_level)
+
     def wmc(self, root: str, weights: Weights | None = None) -> float:
-        return self.bdd.wmc(self.nodes[root], weights or self.formula.weights)
+        return self.bdd.wmc(self.nodes[root], self._level_weights(weights or self.formula.weights))
 
     def size(self) -> CircuitSize:
         nodes = self.bdd.node_count(list(self.nodes.values()))
         return CircuitSize(nodes, 2 * nodes)
 
     def to_dot(self) -> str:
-        return self.bdd.to_dot(self.nodes, [str(label) for label in self.formula.labels])
+        names = [str(label) for label in self.formula.labels]
+        return self.bdd.to_dot(self.nodes, names + [f"atom{a}" for a in self._atom_level])
 
     # --- compilation -----------------------------------------------------------------
 
@@ -60,40 +97,27 @@ class BDDCircuit(Circuit):
     def _definition(self, atom: int) -> int:
         return self.bdd.disjoin([self._conjunction(b) for b in self.formula.definitions[atom]])
 
-    def _compile_scc(self, scc: list[int]) -> None:
-        members = set(scc)
-        cyclic = len(scc) > 1 or any(
+    def _is_cyclic(self, scc: list[int]) -> bool:
+        return len(scc) > 1 or any(
             abs(lit) == scc[0] for body in self.formula.definitions[scc[0]] for lit in body)
-        if not cyclic:
+
+    def _compile_scc(self, scc: list[int]) -> None:
+        if not self._is_cyclic(scc):
             self._atoms[scc[0]] = self._definition(scc[0])
             return
+        members = set(scc)
+        deps: dict[int, set[int]] = {}
         for atom in scc:
+            deps[atom] = set()
             for body in self.formula.definitions[atom]:
                 if any(lit < 0 and -lit in members for lit in body):
                     raise NegativeCycle(
                         f"Negative cycle detected among {len(scc)} ground atoms")
-            self._atoms[atom] = self.bdd.false
-        self._fixpoint(scc, members)
-
-    def _fixpoint(self, scc: list[int], members: set[int]) -> None:
-        """Chaotic iteration: recompute an atom only when an atom it uses changed."""
-        users: dict[int, list[int]] = {atom: [] for atom in scc}
-        for atom in scc:
-            for child in {abs(lit) for body in self.formula.definitions[atom] for lit in body}:
-                if child in members:
-                    users[child].append(atom)
-        pending = deque(scc)
-        queued = set(scc)
-        while pending:
-            atom = pending.popleft()
-            queued.discard(atom)
-            new = self._definition(atom)
-            if new != self._atoms[atom]:
-                self._atoms[atom] = new
-                for user in users[atom]:
-                    if user not in queued:
-                        queued.add(user)
-                        pending.append(user)
+                deps[atom].update(lit for lit in body if lit in members)
+            self._atoms[atom] = self.bdd.var(self._atom_level[atom])
+        equations = {atom: self._definition(atom) for atom in scc}
+        self._atoms.update(least_solution(self.bdd, equations, deps, self._atom_level,
+                                          members & self._needed))
 
     def _exactly_one(self, group: list[int]) -> int:
         bdd = self.bdd

@@ -1,0 +1,106 @@
+"""Least fixpoints of cyclic atom sets by elimination (Bekic's lemma).
+
+Each atom ``x`` of the set has an equation ``x = E_x``: a BDD over the
+probabilistic variables and over one *atom variable* per atom of the set,
+monotone in the atom variables (only positive literals can occur in a cycle).
+For one equation the least solution is ``E_x[x := false]``: if
+``E_x[false]`` holds in a world, so does ``E_x[true]``.  By Bekic's lemma the
+least solution of the system is obtained one atom at a time, Gaussian-
+elimination style: solve ``x`` in terms of the other atoms, substitute it
+into the atoms that use it, go on with the smaller system, and finally
+substitute back.  Every intermediate is an exact least solution of a
+subsystem, unlike the iterates of TP-compilation, which are bounded-depth
+approximations that are much bigger than the final functions.
+"""
+
+from __future__ import annotations
+
+import heapq
+
+from doorlog.kc.bdd import BDD
+
+
+def least_solution(bdd: BDD, equations: dict[int, int], deps: dict[int, set[int]],
+                   level_of: dict[int, int], needed: set[int]) -> dict[int, int]:
+    """The least solution for the ``needed`` atoms of ``x = equations[x]``.
+
+    ``deps[x]`` over-approximates the atoms whose variables ``equations[x]``
+    mentions; ``level_of[x]`` is the BDD level of the variable of atom ``x``.
+    Atoms are eliminated greedily by the product of their users and their
+    dependencies (a min-fill-like estimate of the work and of the new
+    dependencies it creates), the needed atoms last, so that only their
+    functions need substituting back.
+    """
+    eqs = dict(equations)
+    deps = {atom: set(d) - {atom} for atom, d in deps.items()}
+    users: dict[int, set[int]] = {atom: set() for atom in eqs}
+    for atom, d in deps.items():
+        for dep in d:
+            users[dep].add(atom)
+
+    def key(atom: int) -> tuple[bool, int, int]:
+        return atom in needed, len(users[atom]) * len(deps[atom]), atom
+
+    heap = [key(atom) for atom in eqs]
+    heapq.heapify(heap)
+    order: dict[int, None] = {}
+    while heap:
+        entry = heapq.heappop(heap)
+        atom = entry[2]
+        if atom not in order and entry == key(atom):  # else a stale entry
+            touched = users[atom] | deps[atom]
+            _eliminate(bdd, atom, eqs, deps, users, level_of)
+            order[atom] = None
+            for other in touched:
+                heapq.heappush(heap, key(other))
+    return _substitute_back(bdd, order, eqs, deps, level_of, needed)
+
+
+def _eliminate(bdd: BDD, atom: int, eqs: dict[int, int], deps: dict[int, set[int]],
+               users: dict[int, set[int]], level_of: dict[int, int]) -> None:
+    """Solve ``atom`` for itself and substitute the result into its users."""
+    level = level_of[atom]
+    solved = bdd.restrict(eqs[atom], {level: False})
+    eqs[atom] = solved
+    own = deps[atom]
+    for user in users[atom]:
+        eqs[user] = compose(bdd, eqs[user], level, solved)
+        deps[user].discard(atom)
+        deps[user] |= own - {user}
+        for dep in own - {user}:
+            users[dep].add(user)
+    for dep in own:
+        users[dep].discard(atom)
+    users[atom] = set()
+
+
+def _substitute_back(bdd: BDD, order: dict[int, None], eqs: dict[int, int],
+                     deps: dict[int, set[int]], level_of: dict[int, int],
+                     needed: set[int]) -> dict[int, int]:
+    """Final functions of the needed atoms, the last eliminated first.
+
+    The needed atoms are eliminated last, so when one is eliminated the
+    atoms left in its equation are needed atoms eliminated after it, whose
+    final functions are known by the time it is reached here.
+    """
+    final: dict[int, int] = {}
+    for atom in reversed(order):
+        if atom in needed:
+            f = eqs[atom]
+            for dep in deps[atom]:
+                f = compose(bdd, f, level_of[dep], final[dep])
+            final[atom] = f
+    return final
+
+
+def compose(bdd: BDD, f: int, level: int, g: int) -> int:
+    """``f[x := g]`` for the variable ``x`` at ``level``: ``ite(g, f|x=1, f|x=0)``.
+
+    One ITE builds the result directly; ``f|x=0 OR (g AND f|x=1)`` (equal, as
+    ``f`` is monotone in ``x``) built twice as many nodes on grid 4 and 5.
+    """
+    f0 = bdd.restrict(f, {level: False})
+    f1 = bdd.restrict(f, {level: True})
+    if f0 == f1:
+        return f
+    return bdd.ite(g, f1, f0)
