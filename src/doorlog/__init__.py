@@ -20,7 +20,7 @@ from doorlog.errors import (
     UnknownClause,
     UnmatchedCharacter,
 )
-from doorlog.grounding.engine import GroundingLimits
+from doorlog.grounding.tables import GroundingLimits
 from doorlog.program import Program
 
 __all__ = [

@@ -15,7 +15,8 @@ from pathlib import Path
 from doorlog.errors import DoorlogError, NonGroundQuery, UnknownClause
 from doorlog.grounding.builtins import BUILTINS
 from doorlog.grounding.clausedb import ClauseDB
-from doorlog.grounding.engine import CONTROL, Grounder, GroundingLimits
+from doorlog.grounding.engine import CONTROL, Grounder
+from doorlog.grounding.tables import GroundingLimits
 from doorlog.inference import Observation, conditional_probabilities
 from doorlog.loader import load_file, load_text
 from doorlog.parser import parse_term

@@ -19,13 +19,8 @@ a findall/3 over one is an indirect cycle (its answer list would not be final).
 
 from __future__ import annotations
 
-import enum
-from collections.abc import Generator
-from dataclasses import dataclass, field
-
 from doorlog.errors import (
     CallModeError,
-    DoorlogError,
     GroundingLimitError,
     IndirectCallCycleError,
     InvalidArgumentType,
@@ -39,6 +34,7 @@ from doorlog.grounding.arithmetic import evaluate
 from doorlog.grounding.builtins import BUILTINS
 from doorlog.grounding.clausedb import Clause, ClauseDB, Kind, is_learnable
 from doorlog.grounding.ground_program import GroundProgram
+from doorlog.grounding.tables import Frame, GroundingLimits, Mode, Status, Table
 from doorlog.grounding.unify import Bindings, rename, substitute, unify, variant_key
 from doorlog.terms import NIL, Number, Term, Term_, Var, is_ground, list_items, make_list
 
@@ -49,60 +45,6 @@ Answers = list[tuple[Term_, int]]
 
 CONTROL = {(",", 2), (";", 2), ("->", 2), ("\\+", 1), ("not", 1), ("findall", 3),
            ("forall", 2), ("true", 0), ("fail", 0), ("false", 0)}
-
-
-@dataclass(frozen=True)
-class GroundingLimits:
-    """Where grounding gives up on a program that would not terminate."""
-
-    max_depth: int = 50_000
-    """Nested calls to distinct goals (e.g. ``p(N) :- M is N+1, p(M)``)."""
-    max_passes: int = 1_000
-    """Fixpoint passes over one recursive set of calls (e.g. ``nat(s(X)) :- nat(X)``)."""
-    max_answers: int = 2_000_000
-    """Answers over all tables."""
-    max_findall_choices: int = 16
-    """Probabilistic answers a findall/3 may enumerate subsets of."""
-
-
-class Status(enum.Enum):
-    NEW = "new"
-    ACTIVE = "on the call stack"
-    EVALUATED = "evaluated, its recursive set unfinished"
-    STALE = "to re-evaluate in the next fixpoint pass"
-    COMPLETE = "complete"
-
-
-@dataclass(eq=False)
-class Table:
-    goal: Term
-    location: Location | None
-    answers: dict[Term_, tuple[Term_, int]] = field(default_factory=dict)
-    status: Status = Status.NEW
-    index: int = -1
-    low: int = -1
-    final: list[tuple[Term_, int]] | None = None
-    """The answer list once the table is complete (it no longer changes)."""
-
-
-class Mode(enum.Enum):
-    """Why a table is called: a negation or an aggregate needs it complete."""
-
-    CALL = "call"
-    NEGATION = "negation"
-    AGGREGATE = "findall/3"
-
-
-@dataclass(eq=False)
-class Frame:
-    table: Table
-    steps: Generator
-    mode: Mode
-    site: Location | None
-    """Where the caller's negation or findall/3 is written, for cycle errors."""
-    answers_at_start: int = 0
-    reads_at_start: int = 0
-    passes: int = 0
 
 
 _PUSHED = object()
@@ -502,4 +444,4 @@ def _match_answers(goal: Term, answers: Answers) -> list[Solution]:
     return results
 
 
-__all__ = ["Grounder", "GroundingLimits", "DoorlogError"]
+__all__ = ["CONTROL", "Grounder"]

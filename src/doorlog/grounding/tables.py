@@ -1,0 +1,69 @@
+"""The grounder's bookkeeping: call tables, stack frames and the limits.
+
+A ``Table`` is one tabled call pattern with its answers; a ``Frame`` is a
+table being evaluated on the grounder's explicit stack.  The statuses and
+DFS numbers follow Tarjan's SCC algorithm (see ``doorlog.grounding.engine``).
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Generator
+from dataclasses import dataclass, field
+
+from doorlog.errors import Location
+from doorlog.terms import Term, Term_
+
+
+@dataclass(frozen=True)
+class GroundingLimits:
+    """Where grounding gives up on a program that would not terminate."""
+
+    max_depth: int = 50_000
+    """Nested calls to distinct goals (e.g. ``p(N) :- M is N+1, p(M)``)."""
+    max_passes: int = 1_000
+    """Fixpoint passes over one recursive set of calls (e.g. ``nat(s(X)) :- nat(X)``)."""
+    max_answers: int = 2_000_000
+    """Answers over all tables."""
+    max_findall_choices: int = 16
+    """Probabilistic answers a findall/3 may enumerate subsets of."""
+
+
+class Status(enum.Enum):
+    NEW = "new"
+    ACTIVE = "on the call stack"
+    EVALUATED = "evaluated, its recursive set unfinished"
+    STALE = "to re-evaluate in the next fixpoint pass"
+    COMPLETE = "complete"
+
+
+@dataclass(eq=False)
+class Table:
+    goal: Term
+    location: Location | None
+    answers: dict[Term_, tuple[Term_, int]] = field(default_factory=dict)
+    status: Status = Status.NEW
+    index: int = -1
+    low: int = -1
+    final: list[tuple[Term_, int]] | None = None
+    """The answer list once the table is complete (it no longer changes)."""
+
+
+class Mode(enum.Enum):
+    """Why a table is called: a negation or an aggregate needs it complete."""
+
+    CALL = "call"
+    NEGATION = "negation"
+    AGGREGATE = "findall/3"
+
+
+@dataclass(eq=False)
+class Frame:
+    table: Table
+    steps: Generator
+    mode: Mode
+    site: Location | None
+    """Where the caller's negation or findall/3 is written, for cycle errors."""
+    answers_at_start: int = 0
+    reads_at_start: int = 0
+    passes: int = 0
