@@ -474,3 +474,14 @@ def test_random_formulas_over_many_variables() -> None:
     total, marg = bdd.marginals(f, [(1.0, 1.0)] * n)
     for i in itertools.islice(range(n), 5):
         assert math.isclose(marg[i], bdd.sat_count(bdd.apply_and(f, bdd.var(i))))
+
+
+def test_node_limit_stops_a_growing_compilation():
+    from doorlog.kc.bdd import NodeLimitExceeded
+
+    bdd = BDD(node_limit=10)
+    xs = [bdd.var(bdd.add_var()) for _ in range(20)]
+    with pytest.raises(NodeLimitExceeded):
+        for x, y in zip(xs[::2], xs[1::2], strict=True):
+            bdd.apply_or(bdd.apply_and(x, y), bdd.negate(x))
+            bdd.conjoin(xs)

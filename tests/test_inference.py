@@ -208,3 +208,14 @@ def test_answers_that_hold_in_no_world_are_left_out() -> None:
 def test_findall_result_must_be_a_list_or_a_variable() -> None:
     with pytest.raises(CallModeError):
         run("b(2). l(L) :- findall(X, b(X), L). m :- l(1). query(m).")
+
+
+def test_order_fallback_under_node_budgets_gives_the_same_answer(monkeypatch) -> None:
+    import doorlog.inference as inference
+
+    text = ("0.6::e(0,1). 0.4::e(1,0). 0.6::e(1,2). 0.5::e(0,2). 0.3::e(2,0)."
+            " p(X,Y) :- e(X,Y). p(X,Y) :- e(X,Z), p(Z,Y). query(p(0,2)). query(p(2,1)).")
+    expected = run(text)
+    monkeypatch.setattr(inference, "ATTEMPTS",
+                        (("deepest", 3), ("discovery", 3), ("deepest", None)))
+    assert run(text) == approx(expected)

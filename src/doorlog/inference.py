@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 from doorlog.errors import InconsistentEvidenceError
 from doorlog.grounding.ground_program import GroundProgram
+from doorlog.kc.bdd import NodeLimitExceeded
 from doorlog.kc.circuit import compile
 from doorlog.kc.formula import formula_for
 
@@ -55,13 +56,33 @@ def conditional_probabilities(
         ev = tuple(part_evidence.get(part, ()))
         named = part_queries.get(part, {})
         roots_by_name = {"evidence": ev} | {f"q:{n}": (lit, *ev) for n, lit in named.items()}
-        circuit = compile(formula_for(program, parts[part], roots_by_name), knowledge)
+        circuit = _compile_part(program, parts[part], roots_by_name, knowledge)
         z = circuit.wmc("evidence")
         if z <= 0.0:
             raise InconsistentEvidenceError(_inconsistency(evidence, program, ev))
         for name in named:
             results[name] = min(1.0, max(0.0, circuit.wmc(f"q:{name}") / z))
     return {name: results[name] for name in queries}
+
+
+ATTEMPTS = (("deepest", 300_000), ("discovery", 600_000), ("deepest", None))
+"""Variable orders to try, each under a node budget (None: no limit).
+
+No single order heuristic suits every program (see ``doorlog.kc.formula``):
+deepest-first wins by 10-200x on grids and ladders, discovery order by 10x
+on random social networks (smokers 22: 318k nodes against 2.4 M).  Programs
+that compile within the first budget (most) pay nothing; the others pay the
+first attempts' budgets (a second or two) before the one that fits.
+"""
+
+
+def _compile_part(program: GroundProgram, nodes: list[int], roots, knowledge: str):
+    for order, limit in ATTEMPTS:
+        try:
+            return compile(formula_for(program, nodes, roots, order), knowledge, limit)
+        except NodeLimitExceeded:
+            continue
+    raise AssertionError("the last attempt has no node limit")
 
 
 def _evidence_literals(evidence: list[Observation]) -> list[int]:

@@ -41,6 +41,10 @@ from doorlog.kc import bdd_apply, bdd_walk, bdd_wmc
 
 FALSE = 0
 TRUE = 1
+
+
+class NodeLimitExceeded(Exception):
+    """A manager grew past its ``node_limit``; the caller may retry another way."""
 DEFAULT_CACHE_LIMIT = 1 << 20
 
 _BINARY_OPS = {"and", "or", "xor", "equiv", "implies", "nand", "nor"}
@@ -55,7 +59,8 @@ class BDD:
     (True, 0)
     """
 
-    def __init__(self, cache_limit: int = DEFAULT_CACHE_LIMIT) -> None:
+    def __init__(self, cache_limit: int = DEFAULT_CACHE_LIMIT,
+                 node_limit: int | None = None) -> None:
         # Index 0 is the terminal; its "variable" is the level below all variables
         # (kept equal to the number of variables so level arithmetic works).
         self._var: list[int] = [0]
@@ -67,6 +72,7 @@ class BDD:
         self._names: list[str] = []
         self._var_nodes: list[int] = []
         self.cache_limit = cache_limit
+        self.node_limit = node_limit
         self._hits = 0
         self._misses = 0
 
@@ -168,12 +174,18 @@ class BDD:
         cache = self._and_cache
         if len(cache) > self.cache_limit:
             self.clear_cache()
+        self._check_node_limit()
         r, hits, misses = bdd_apply.and_loop(
             self._var, self._lo, self._hi, self._unique, cache, f, g
         )
         self._hits += hits
         self._misses += misses
         return r
+
+    def _check_node_limit(self) -> None:
+        """Stop a compilation that outgrew ``node_limit`` (checked per operation)."""
+        if self.node_limit is not None and len(self._var) > self.node_limit:
+            raise NodeLimitExceeded(f"more than {self.node_limit} BDD nodes")
 
     def apply_or(self, f: int, g: int) -> int:
         """``f OR g`` as ``NOT (NOT f AND NOT g)``: shares AND's cache."""
@@ -233,6 +245,7 @@ class BDD:
         cache = self._ite_cache
         if len(cache) > self.cache_limit:
             self.clear_cache()
+        self._check_node_limit()
         r, hits, misses = bdd_apply.ite_loop(
             self._var, self._lo, self._hi, self._unique, cache, f, g, h
         )

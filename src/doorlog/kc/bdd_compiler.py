@@ -27,9 +27,9 @@ from doorlog.kc.formula import Body, Formula
 class BDDCircuit(Circuit):
     """One shared BDD manager; a BDD per root conjoined with the constraints."""
 
-    def __init__(self, formula: Formula):
+    def __init__(self, formula: Formula, node_limit: int | None = None):
         super().__init__(formula)
-        self.bdd = BDD()
+        self.bdd = BDD(node_limit=node_limit)
         sccs = strongly_connected_atoms(formula.definitions)
         for label in formula.labels:
             self.bdd.add_var(str(label))

@@ -61,8 +61,13 @@ def register(name: str):
     return decorate
 
 
-def compile(formula: Formula, knowledge: str = "bdd") -> Circuit:  # noqa: A001
-    """Compile ``formula`` with the named compiler (``bdd``)."""
+def compile(formula: Formula, knowledge: str = "bdd",  # noqa: A001
+            node_limit: int | None = None) -> Circuit:
+    """Compile ``formula`` with the named compiler (``bdd``).
+
+    With ``node_limit`` a compilation that grows past that many nodes raises
+    ``NodeLimitExceeded``, so that the caller can retry with another order.
+    """
     from doorlog.kc import bdd_compiler  # noqa: F401  (registers itself)
 
     try:
@@ -70,4 +75,4 @@ def compile(formula: Formula, knowledge: str = "bdd") -> Circuit:  # noqa: A001
     except KeyError:
         raise DoorlogError(f"Unknown knowledge compiler {knowledge!r}; "
                          f"choose from {', '.join(sorted(COMPILERS))}") from None
-    return compiler(formula)
+    return compiler(formula, node_limit)

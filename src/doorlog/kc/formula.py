@@ -10,8 +10,9 @@ a breadth-first walk from the roots meets them.  Base cases of a recursion
 sit at the top of the BDD, where the partial results built from them are
 combined first; the heads of one annotated disjunction stay adjacent.  On the
 benchmark families this beats depth-first discovery order by 10-200x on grids
-and ladders (ladder 12: 367 instead of 92,125 nodes) and loses 2-5x on the
-random social networks of the smokers family.
+and ladders (ladder 12: 367 instead of 92,125 nodes) but loses 10x on the
+random social networks of the smokers family, so ``order="discovery"`` is
+kept as the alternative that ``doorlog.inference`` falls back on.
 
 Annotated disjunctions use ProbLog's encoding: head i is a variable with
 weight (1, p_i), a "none" variable weighs (1, 1 - sum p_i) when the heads reached
@@ -60,14 +61,23 @@ class Formula:
         return len(self.weights) - 1
 
 
-def formula_for(program: GroundProgram, nodes: list[int], roots: dict[str, Body]) -> Formula:
-    """The formula over ``nodes``, a set of nodes closed under dependencies."""
+ORDERS = ("deepest", "discovery")
+"""Variable orders: reverse breadth-first from the roots, or depth-first discovery."""
+
+
+def formula_for(program: GroundProgram, nodes: list[int], roots: dict[str, Body],
+                order: str = "deepest") -> Formula:
+    """The formula over ``nodes`` (closed under dependencies, in depth-first order)."""
     formula = Formula(roots=dict(roots))
     for node in nodes:
         if node not in program.choices:
             formula.definitions[node] = list(program.bodies[node])
-    starts = [abs(lit) for lits in roots.values() for lit in lits] or nodes[:1]
-    for node in reversed(_breadth_first(program, starts)):
+    if order == "deepest":
+        starts = [abs(lit) for lits in roots.values() for lit in lits] or nodes[:1]
+        ranked = list(reversed(_breadth_first(program, starts)))
+    else:
+        ranked = nodes
+    for node in ranked:
         if node in program.choices and node not in formula.variable_of:
             _add_choice(formula, program, node)
     return formula
