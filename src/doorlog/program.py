@@ -12,10 +12,9 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
-from doorlog.errors import DoorlogError, NonGroundQuery, UnknownClause
-from doorlog.grounding.builtins import BUILTINS
+from doorlog.errors import DoorlogError, NonGroundQuery
 from doorlog.grounding.clausedb import ClauseDB
-from doorlog.grounding.engine import CONTROL, Grounder
+from doorlog.grounding.engine import Grounder
 from doorlog.grounding.tables import GroundingLimits
 from doorlog.inference import Observation, conditional_probabilities
 from doorlog.loader import load_file, load_text
@@ -64,10 +63,12 @@ class Program:
         observations = [_observe(grounder, atom, value) for atom, value in observed]
         terms = self._program_queries(grounder) if queries is None else [
             _as_term(q) for q in queries]
-        answers = [_query_answers(grounder, self.db, term) for term in terms]
+        answers = [_query_answers(grounder, term) for term in terms]
         grounder.program.check_groups()
-        dropped = grounder.program.forced_false(
-            [o.literal if o.value else -o.literal for o in observations if o.literal])
+        evidence_lits = [o.literal if o.value else -o.literal for o in observations if o.literal]
+        open_queries = any(not is_ground(term) for term in terms)
+        dropped = grounder.program.forced_false(evidence_lits) if (
+            evidence_lits and open_queries) else set()
         literals: dict[str, int | None] = {}
         for term, found in zip(terms, answers, strict=True):
             literals.update(_open_query_filter(term, found, dropped))
@@ -100,26 +101,20 @@ def _as_term(query: QueryLike) -> Term_:
     return parse_term(query) if isinstance(query, str) else query
 
 
-def _check_defined(db: ClauseDB, atom: Term_) -> None:
-    """Queries and evidence on predicates without any clause are errors, as in ProbLog."""
-    signature = (getattr(atom, "functor", None), getattr(atom, "arity", None))
-    if type(atom) is Term and atom.key not in db and signature not in BUILTINS \
-            and signature not in CONTROL:
-        raise UnknownClause(f"No clauses found for '{atom.signature}'", atom.location)
-
-
 def _observe(grounder: Grounder, atom: Term_, value: bool) -> Observation:
     if not is_ground(atom):
         raise NonGroundQuery(f"Evidence atom {atom} is not ground",
                              getattr(atom, "location", None))
-    _check_defined(grounder.db, atom)
+    if type(atom) is Term:
+        grounder.check_defined(atom)
     answers = grounder.solve(atom)
     return Observation(str(atom), answers[0][1] if answers else None, value)
 
 
-def _query_answers(grounder: Grounder, db: ClauseDB, query: Term_) -> list[tuple[str, int]]:
+def _query_answers(grounder: Grounder, query: Term_) -> list[tuple[str, int]]:
     """(printed atom, literal) of every ground answer to a query."""
-    _check_defined(db, query)
+    if type(query) is Term:
+        grounder.check_defined(query)
     found = []
     for answer, lit in grounder.solve(query):
         if lit and not is_ground(answer):

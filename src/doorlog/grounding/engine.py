@@ -286,22 +286,23 @@ class Grounder:
                 break
         return partials
 
+    def check_defined(self, goal: Term) -> None:
+        """Calling a predicate without any clause is an error (ProbLog's UnknownClause)."""
+        signature = (goal.functor, goal.arity)
+        if signature not in CONTROL and goal.key not in self.db and not (
+                signature in BUILTINS and not goal.quoted):
+            raise UnknownClause(f"No clauses found for '{goal.signature}'", goal.location)
+
     def _solve_goal(self, goal: Term_):
         """All solutions of one instantiated goal: (new bindings, literals) pairs."""
-        if type(goal) is Var:
-            raise CallModeError("Cannot call an unbound goal", None)
-        if type(goal) is not Term:
-            raise InvalidArgumentType(f"Cannot call a non-callable term: {goal}", None)
+        goal = _callable(goal, None)
         signature = (goal.functor, goal.arity)
         if signature in CONTROL:
             return (yield from self._solve_control(goal, signature))
-        if goal.functor == "call" and goal.arity >= 1:
-            return (yield from self._solve_goal(_add_args(goal)))
         builtin = BUILTINS.get(signature)
         if builtin is not None and not goal.quoted:
             return [(ext, ()) for ext in builtin(goal.args, goal)]
-        if goal.key not in self.db:
-            raise UnknownClause(f"No clauses found for '{goal.signature}'", goal.location)
+        self.check_defined(goal)
         answers = yield (goal, Mode.CALL, goal.location)
         return _match_answers(goal, answers)
 
@@ -330,17 +331,10 @@ class Grounder:
 
     def _sub_answers(self, goal: Term_, location: Location | None, mode: Mode):
         """The answers of a goal evaluated as a table of its own (for \\+ and findall)."""
-        if type(goal) is Var:
-            raise CallModeError("Cannot call an unbound goal", location)
-        if type(goal) is not Term:
-            raise InvalidArgumentType(f"Cannot call a non-callable term: {goal}", location)
-        if goal.functor == "call" and goal.arity >= 1:
-            goal = _add_args(goal)
+        goal = _callable(goal, location)
         if goal.location is None:
             goal = Term(goal.functor, goal.args, goal.quoted, location)
-        if (goal.functor, goal.arity) not in CONTROL and goal.key not in self.db \
-                and (goal.functor, goal.arity) not in BUILTINS:
-            raise UnknownClause(f"No clauses found for '{goal.signature}'", goal.location)
+        self.check_defined(goal)
         return (yield (goal, mode, location))
 
     def _negation(self, goal: Term_, location: Location | None):
@@ -420,6 +414,18 @@ def _conjuncts(body: Term_) -> list[Term_]:
         elif goal != Term("true"):
             goals.append(goal)
     return goals
+
+
+def _callable(goal: Term_, location: Location | None) -> Term:
+    """The goal to run for a term in call position (``call/N`` unwrapped)."""
+    while True:
+        if type(goal) is Var:
+            raise CallModeError("Cannot call an unbound goal", location)
+        if type(goal) is not Term:
+            raise InvalidArgumentType(f"Cannot call a non-callable term: {goal}", location)
+        if goal.functor != "call" or not goal.args:
+            return goal
+        goal = _add_args(goal)
 
 
 def _add_args(goal: Term) -> Term:

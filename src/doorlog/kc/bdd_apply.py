@@ -85,7 +85,8 @@ def and_loop(
                 c = g & 1
                 g0 = lo[j] ^ c
                 g1 = hi[j] ^ c
-            # Each child: normalise, then try the terminal cases and the cache;
+            # Each child (written out for low and high: a function call per child
+            # would slow the hottest loop): normalise, try terminals and the cache;
             # ``low`` / ``high`` stay -1 if the child needs a frame of its own.
             if f0 > g0:
                 f0, g0 = g0, f0

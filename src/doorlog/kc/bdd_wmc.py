@@ -148,6 +148,7 @@ def _upward(
             v = var[i]
             low = lo[i] ^ c
             high = hi[i] ^ c
+            # Low and high are written out alike on purpose (hot loop, no calls).
             # A zero factor is applied first, so 0 * (overflowed gap) is never nan.
             x = val[low]
             a = w0[v]
