@@ -59,7 +59,7 @@ def conditional_probabilities(
         circuit = _compile_part(program, parts[part], roots_by_name, knowledge)
         z = circuit.wmc("evidence")
         if z <= 0.0:
-            raise InconsistentEvidenceError(_inconsistency(evidence, program, ev))
+            raise InconsistentEvidenceError(_inconsistency(evidence, ev))
         for name in named:
             results[name] = min(1.0, max(0.0, circuit.wmc(f"q:{name}") / z))
     return {name: results[name] for name in queries}
@@ -101,7 +101,7 @@ def _evidence_literals(evidence: list[Observation]) -> list[int]:
     return literals
 
 
-def _inconsistency(evidence: list[Observation], program: GroundProgram, lits) -> str:
+def _inconsistency(evidence: list[Observation], lits: tuple[int, ...]) -> str:
     names = [o.name for o in evidence if o.literal and
              (o.literal if o.value else -o.literal) in lits]
     return ("Inconsistent evidence detected: the evidence "

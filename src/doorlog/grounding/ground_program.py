@@ -75,10 +75,6 @@ class GroundProgram:
         self._next_id += 1
         return node
 
-    @property
-    def node_count(self) -> int:
-        return self._next_id - 1
-
     def add_choice(self, probability: float, label: object, group: int | None = None,
                    source: object = None) -> int:
         node = self._new_id()
@@ -99,9 +95,6 @@ class GroundProgram:
             self.bodies[node] = {}
             self.atom_labels[node] = key
         return node
-
-    def find_atom(self, key: object) -> int | None:
-        return self._atoms.get(key)
 
     def add_body(self, atom: int, body: tuple[int, ...]) -> None:
         self.bodies[atom].setdefault(body)
