@@ -15,6 +15,7 @@ read.  Answers are compared atom by atom, so a fast wrong answer shows up.
 from __future__ import annotations
 
 import argparse
+import compileall
 import json
 import math
 import os
@@ -237,7 +238,7 @@ def bench_family(family: str, sizes: list[int], args: argparse.Namespace,
     for size in sizes:
         path = generate(args.gen, workdir, family, size)
         ours = skipped if timed_out["doorlog"] else run_tool(
-            [sys.executable, "-m", "doorlog.cli", "query", str(path), "--format", "json"],
+            [*DOORLOG, "query", str(path), "--format", "json"],
             env, args.timeout, args.repeat, parse_json)
         theirs = None
         if problog:
@@ -253,6 +254,19 @@ def bench_family(family: str, sizes: list[int], args: argparse.Namespace,
         rows.append(make_row(family, size, ours, theirs))
         print("  " + markdown(rows[-1:]).splitlines()[-1], file=sys.stderr, flush=True)
     return rows
+
+
+DOORLOG = [sys.executable, "-c", "import sys; from doorlog.cli import main; sys.exit(main())"]
+"""What the ``doorlog`` console script runs (``-m doorlog.cli`` would add runpy's start-up)."""
+
+
+def compile_bytecode() -> None:
+    """Write doorlog's ``.pyc`` files, as ``pip install`` does for ProbLog.
+
+    An editable install has none, and with PYTHONDONTWRITEBYTECODE set every run
+    would compile the sources again: tens of milliseconds that no installed copy pays.
+    """
+    compileall.compile_dir(ROOT / "src" / "doorlog", quiet=1)
 
 
 def problog_command(option: str | None) -> list[str] | None:
@@ -279,7 +293,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--no-problog", action="store_true", help="time doorlog only")
     parser.add_argument("--timeout", type=float, default=60.0, help="seconds per run")
     parser.add_argument("--repeat", type=int, default=3, help="doorlog runs per size")
-    parser.add_argument("--problog-repeat", type=int, default=1, help="ProbLog runs per size")
+    parser.add_argument("--problog-repeat", type=int, default=3, help="ProbLog runs per size")
     parser.add_argument("--json", type=Path, help="also write the rows to this JSON file")
     return parser.parse_args(argv)
 
@@ -290,6 +304,7 @@ def main(argv: list[str] | None = None) -> int:
     if not args.gen.is_file():
         sys.exit(f"error: benchmark generator {args.gen} not found; pass --gen PATH/gen.py")
     problog = None if args.no_problog else problog_command(args.problog)
+    compile_bytecode()
     rows: list[Row] = []
     with tempfile.TemporaryDirectory(prefix="doorlog-bench-") as tmp:
         for family in args.family:

@@ -279,7 +279,8 @@ def test_unreadable_files_are_data_errors(tmp_path):
 
 
 def test_the_experiment_defaults_to_the_doors_shipped_in_the_package() -> None:
-    from doorlog.door.commands import DEFAULT_DATA
+    from doorlog.door.commands import default_data
 
-    assert DEFAULT_DATA.is_file() and "doorlog" in DEFAULT_DATA.parts
-    assert DEFAULT_DATA.read_bytes() == DOORS_CSV.read_bytes()
+    shipped = default_data()
+    assert shipped.is_file() and "doorlog" in shipped.parts
+    assert shipped.read_bytes() == DOORS_CSV.read_bytes()

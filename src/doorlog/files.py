@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 from doorlog.errors import InvalidFileError
@@ -11,6 +10,8 @@ from doorlog.errors import InvalidFileError
 
 def write_atomically(path: str | Path, data: str | bytes) -> None:
     """Write ``data`` to a temporary file beside ``path``, then rename it over ``path``."""
+    import tempfile  # only on the way out: it costs start-up time every command pays
+
     target = Path(path)
     mode = "wb" if isinstance(data, bytes) else "w"
     try:

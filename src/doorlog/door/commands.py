@@ -11,16 +11,24 @@ import argparse
 import json
 import pathlib
 import sys
-from importlib import resources
+from typing import TYPE_CHECKING
 
-from doorlog.door.data import ACTION_POINTS, ACTIONS, load_doors
-from doorlog.door.features import Thresholds
 from doorlog.errors import DoorlogError
 from doorlog.files import write_atomically
 
-DEFAULT_DATA = pathlib.Path(str(resources.files("doorlog") / "data" / "doors.csv"))
-"""The 60 doors shipped inside the package (``data/doors.csv`` of the checkout
-links to them), so an installed doorlog runs its experiment from any folder."""
+if TYPE_CHECKING:
+    from doorlog.door.features import Thresholds
+
+# The door modules are imported by the commands that use them, so that
+# ``doorlog query``, which registers these commands too, does not load them.
+
+
+def default_data() -> pathlib.Path:
+    """The 60 doors shipped inside the package (``data/doors.csv`` of the checkout
+    links to them), so an installed doorlog runs its experiment from any folder."""
+    from importlib import resources
+
+    return pathlib.Path(str(resources.files("doorlog") / "data" / "doors.csv"))
 
 
 def add_door_commands(commands: argparse._SubParsersAction,
@@ -40,7 +48,7 @@ def add_door_commands(commands: argparse._SubParsersAction,
     predict.set_defaults(run=predict_command)
     experiment = commands.add_parser("experiment",
                                      help="the paper's evaluation (Tables 2 and 3)")
-    experiment.add_argument("--data", default=DEFAULT_DATA,
+    experiment.add_argument("--data",
                             help="doors CSV (default: the 60 doors shipped with doorlog)")
     experiment.add_argument("--splits", type=int, default=5)
     experiment.add_argument("--seed", type=int, default=0)
@@ -52,11 +60,14 @@ def add_door_commands(commands: argparse._SubParsersAction,
 
 
 def _thresholds(args: argparse.Namespace) -> Thresholds | None:
+    from doorlog.door.features import Thresholds
+
     return Thresholds.from_file(args.thresholds) if getattr(args, "thresholds", None) else None
 
 
 def learn_csv_command(args: argparse.Namespace) -> int:
     """``doorlog learn THEORY doors.csv``: discretise, learn, smooth, write."""
+    from doorlog.door.data import load_doors
     from doorlog.door.model import DoorModel
 
     doors = load_doors(args.examples)
@@ -87,7 +98,7 @@ def learn_csv_command(args: argparse.Namespace) -> int:
 
 
 def predict_command(args: argparse.Namespace) -> int:
-    from doorlog.door.data import doors_from_rows
+    from doorlog.door.data import doors_from_rows, load_doors
     from doorlog.door.model import DoorModel
 
     if args.csv and (args.door or args.handle):
@@ -118,6 +129,8 @@ def predict_command(args: argparse.Namespace) -> int:
 
 
 def _describe(prediction) -> str:
+    from doorlog.door.data import ACTION_POINTS, ACTIONS
+
     lines = [f"action: {prediction.action}"]
     lines += [f"  {a:<8}{prediction.action_probabilities[a]:.6f}" for a in ACTIONS]
     lines.append(f"action point (for {prediction.action}): {prediction.action_point}")
@@ -129,6 +142,7 @@ def _describe(prediction) -> str:
 
 
 def experiment_command(args: argparse.Namespace) -> int:
+    from doorlog.door.data import load_doors
     from doorlog.door.experiment import run_experiment
     from doorlog.door.report import format_report, write_plot
 
@@ -138,7 +152,7 @@ def experiment_command(args: argparse.Namespace) -> int:
         except ImportError:
             raise DoorlogError("--plot needs matplotlib: pip install 'doorlog[plot]'") \
                 from None
-    doors = load_doors(args.data)
+    doors = load_doors(args.data or default_data())
     result = run_experiment(doors, splits=args.splits, seed=args.seed,
                             thresholds=_thresholds(args), progress=_progress(args.splits))
     sys.stdout.write(format_report(result))

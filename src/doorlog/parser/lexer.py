@@ -1,9 +1,10 @@
 """Tokenizer: program text to a flat list of tokens with line and column.
 
-The token shapes are pyparsing ``Regex`` expressions, joined into one
-alternation so that the hot loop is a single compiled regular expression
-scanned with ``finditer`` (pyparsing's own scanning costs several
-microseconds a token, too slow for 10,000-clause files).
+The token shapes are regular expressions joined into one alternation, so the
+hot loop is a single compiled expression scanned with ``finditer``.  (An
+earlier version built them as pyparsing expressions; its scanning costs
+several microseconds a token, and importing it alone took longer than
+ProbLog needs to answer a small program.)
 
 Two ProbLog conventions shape the tokens:
 
@@ -21,8 +22,6 @@ ProbLog does (it tokenizes lazily, clause by clause).
 from __future__ import annotations
 
 import re
-
-import pyparsing as pp
 
 from doorlog.errors import Location, ParseError, UnmatchedCharacter
 from doorlog.parser.operators import INFIX, PREFIX, is_symbol_operator
@@ -61,33 +60,28 @@ class Token:
 _ESCAPE = r"\\(?:x[0-9a-fA-F]+\\|[0-7]+\\|.)"
 _SYMBOL_CHARS = r"[+\-*\\^<>=~:?@#&$]"
 
-# Each token shape as a pyparsing expression; order is priority in the alternation.
-_SHAPES: list[tuple[str, pp.Regex]] = [
-    ("layout", pp.Regex(r"\s+")),
-    ("line_comment", pp.Regex(r"%[^\n]*")),
-    ("block_comment", pp.Regex(r"/\*.*?\*/", flags=re.DOTALL)),
-    ("open_comment", pp.Regex(r"/\*")),
-    ("char_code", pp.Regex(rf"0'(?:''|{_ESCAPE}|[^\\\n])", flags=re.DOTALL)),
-    ("based_int", pp.Regex(r"0(?:x[0-9a-fA-F]+|o[0-7]+|b[01]+)")),
-    ("float", pp.Regex(r"\d+\.\d+(?:[eE][+-]?\d+)?|\d+[eE][+-]?\d+|\.\d+(?:[eE][+-]?\d+)?")),
-    ("int", pp.Regex(r"\d+")),
-    ("var", pp.Regex(r"[_A-Z][A-Za-z0-9_]*")),
-    ("name", pp.Regex(r"[a-z][A-Za-z0-9_]*")),
-    ("quoted", pp.Regex(rf"'(?:[^'\\]|{_ESCAPE})*'", flags=re.DOTALL)),
-    ("string", pp.Regex(rf'"(?:[^"\\]|{_ESCAPE})*"', flags=re.DOTALL)),
-    ("open_quote", pp.Regex(r"['\"]")),
-    ("solo", pp.Regex(r"\[\]|\{\}|[!;]")),
-    ("punct", pp.Regex(r"[()\[\]{},|]")),
-    ("symbol", pp.Regex(rf"(?:=\.\.|{_SYMBOL_CHARS}|\.(?!\d)|/(?!\*))+")),
-    ("other", pp.Regex(r".", flags=re.DOTALL)),
+# Each token shape; order is priority in the alternation.
+_SHAPES: list[tuple[str, str]] = [
+    ("layout", r"\s+"),
+    ("line_comment", r"%[^\n]*"),
+    ("block_comment", r"/\*.*?\*/"),
+    ("open_comment", r"/\*"),
+    ("char_code", rf"0'(?:''|{_ESCAPE}|[^\\\n])"),
+    ("based_int", r"0(?:x[0-9a-fA-F]+|o[0-7]+|b[01]+)"),
+    ("float", r"\d+\.\d+(?:[eE][+-]?\d+)?|\d+[eE][+-]?\d+|\.\d+(?:[eE][+-]?\d+)?"),
+    ("int", r"\d+"),
+    ("var", r"[_A-Z][A-Za-z0-9_]*"),
+    ("name", r"[a-z][A-Za-z0-9_]*"),
+    ("quoted", rf"'(?:[^'\\]|{_ESCAPE})*'"),
+    ("string", rf'"(?:[^"\\]|{_ESCAPE})*"'),
+    ("open_quote", r"['\"]"),
+    ("solo", r"\[\]|\{\}|[!;]"),
+    ("punct", r"[()\[\]{},|]"),
+    ("symbol", rf"(?:=\.\.|{_SYMBOL_CHARS}|\.(?!\d)|/(?!\*))+"),
+    ("other", r"."),
 ]
 
-TOKEN_EXPR = pp.Regex(
-    "|".join(f"(?P<{name}>{expr.pattern})" for name, expr in _SHAPES), flags=re.DOTALL
-)
-"""Every token shape in one pyparsing Regex; its compiled ``re`` drives the scan."""
-
-_SCAN = TOKEN_EXPR.re
+_SCAN = re.compile("|".join(f"(?P<{name}>{shape})" for name, shape in _SHAPES), re.DOTALL)
 
 _KNOWN_SYMBOLS = frozenset(n for n in (*INFIX, *PREFIX) if is_symbol_operator(n))
 _GLUED_PREFIXES = frozenset(n for n in PREFIX if is_symbol_operator(n))
