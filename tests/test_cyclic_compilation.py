@@ -147,3 +147,51 @@ def test_random_stratified_programs(seed: int) -> None:
     queries = [a for stratum in atoms for a in stratum]
     evidence = possible(facts, strata, {rnd.choice(queries): rnd.random() < 0.5})
     check(facts, strata, queries, evidence)
+
+
+def test_acyclic_consumers_join_the_cycle_below_them() -> None:
+    """``compilation_units``: what joins a cyclic set's system, and what closes it."""
+    from doorlog.kc.bdd_compiler import compilation_units
+
+    choice = 100  # choices have no definitions
+    definitions = {
+        1: [(2, choice)], 2: [(1,), (choice + 1,)],  # the cycle
+        3: [(1,)], 4: [(3, 2, choice)],  # consumers, through one another: join
+        5: [(-1,)],  # negation of the cycle: a unit of its own, and closes it
+        6: [(2,)],  # above the closed cycle: stays out
+        7: [(choice + 2,)], 8: [(7,)], 9: [(8,), (9,)],  # a second cycle, over acyclic 7, 8
+        10: [(6, 9)],  # over both cycles: stays out
+    }
+    units = compilation_units(definitions)
+    assert sorted(map(sorted, units)) == [[1, 2, 3, 4], [5], [6], [7], [8], [9], [10]]
+    position = {atom: i for i, unit in enumerate(units) for atom in unit}
+    for atom, bodies in definitions.items():  # dependencies first
+        for dep in {abs(lit) for body in bodies for lit in body} & definitions.keys():
+            assert position[dep] <= position[atom]
+
+
+def test_consumers_of_a_cycle_queried_with_evidence() -> None:
+    facts = {"f1": 0.3, "f2": 0.6, "f3": 0.7, "f4": 0.2, "f5": 0.5, "f6": 0.4}
+    cycle = [("a", ["f1"]), ("a", ["b", "f2"]), ("b", ["a", "f3"]), ("b", ["f4"])]
+    consumers = [("c", ["a", "f5"]), ("c", ["b", "f6"]), ("d", ["c", "b"]), ("e", ["c"]),
+                 ("e", ["\\+d", "f6"])]
+    check(facts, [cycle, consumers], ["a", "c", "d", "e"], {"e": True})
+    check(facts, [cycle, consumers], ["b", "d"], {"c": False})
+
+
+def test_atom_variables_sit_above_their_first_own_choice() -> None:
+    """Levels: x0, atom 1, x1, x2, atom 2, x3 -- choice 12 counts through wrapper 20."""
+    from doorlog.kc.circuit import compile as compile_formula
+    from doorlog.kc.formula import Formula
+
+    formula = Formula(roots={"q": (1,)})
+    for node in (10, 11, 12, 13):
+        formula.variable_of[node] = formula.add_variable((0.5, 0.5), f"c{node}")
+    formula.definitions = {20: [(12,)], 1: [(20,), (11, 2)], 2: [(13,), (1,)]}
+    circuit = compile_formula(formula, "bdd")
+    names = [circuit.bdd.var_name(level) for level in range(circuit.bdd.num_vars)]
+    assert names == ["c10", "atom1", "c11", "c12", "atom2", "c13"]
+    # P(1) = P(c12 or (c11 and c13)), counted with the levels mapped back
+    assert circuit.wmc("q") == pytest.approx(0.625)
+    true, false = [[0.5, 0.5, 0.9, 0.5]], [[0.5, 0.5, 0.1, 0.5]]  # c12 true with 0.9
+    assert circuit.flat.wmc_batch(true, false, root="q")[0] == pytest.approx(0.9 + 0.1 * 0.25)

@@ -232,11 +232,13 @@ def truth_tables(nnf, roots: list[int], num_vars: int) -> tuple[dict[int, int], 
     return table, variables
 
 
+@pytest.mark.parametrize("knowledge", ["ddnnf", "bdd"])
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(formulas(max_vars=4, max_atoms=4))
-def test_circuits_are_smooth_decomposable_deterministic(case) -> None:
+def test_circuits_are_smooth_decomposable_deterministic(knowledge, case) -> None:
+    """Also the BDD's d-DNNF, whose atom variables sit between the formula's."""
     formula, strata = case
-    circuit = compile(formula, "ddnnf")
+    circuit = compile(formula, knowledge)
     nnf, roots = circuit.to_nnf()
     n = formula.variable_count
     table, variables = truth_tables(nnf, list(roots.values()), n)
@@ -258,11 +260,12 @@ def test_circuits_are_smooth_decomposable_deterministic(case) -> None:
         assert table[node] == expected
 
 
+@pytest.mark.parametrize("knowledge", ["ddnnf", "bdd"])
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(formulas(), st.integers(0, 2 ** 32 - 1))
-def test_batched_counts_equal_row_by_row(case, seed) -> None:
+def test_batched_counts_equal_row_by_row(knowledge, case, seed) -> None:
     formula, _ = case
-    circuit = compile(formula, "ddnnf")
+    circuit = compile(formula, knowledge)
     rng = np.random.default_rng(seed)
     w1 = rng.uniform(0.0, 1.0, (4, formula.variable_count))
     w0 = rng.uniform(0.0, 1.0, (4, formula.variable_count))

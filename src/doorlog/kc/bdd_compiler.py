@@ -5,7 +5,8 @@ at a time in dependency order.  An acyclic atom is the disjunction of its
 bodies' conjunctions.  A cyclic set gets one BDD variable per atom, its
 definitions become equations over them, and :mod:`doorlog.kc.fixpoint`
 solves them for their least solution by elimination, computing final
-functions only for the atoms used outside the set.  This replaced
+functions only for the atoms used outside the set (see
+:func:`compilation_units` for which acyclic atoms join such a set).  This replaced
 TP-compilation (iterating the immediate-consequence operator over BDDs until
 no BDD changes), whose iterates are bounded-depth approximations of every
 atom of the set and much bigger than the answers: grid 5 went from over
@@ -16,12 +17,16 @@ needed either way.
 
 from __future__ import annotations
 
+import bisect
+from collections.abc import Sequence
+
 from doorlog.errors import NegativeCycle
 from doorlog.kc.bdd import BDD
 from doorlog.kc.circuit import Circuit, CircuitSize, Weights, register
 from doorlog.kc.fixpoint import least_solution
 from doorlog.kc.formula import Body, Formula
 from doorlog.kc.nnf import NNF
+from doorlog.kc.orders import wrapped_node
 
 
 @register("bdd")
@@ -31,39 +36,58 @@ class BDDCircuit(Circuit):
     def __init__(self, formula: Formula, node_limit: int | None = None):
         super().__init__(formula)
         self.bdd = BDD(node_limit=node_limit)
-        sccs = strongly_connected_atoms(formula.definitions)
-        for label in formula.labels:
-            self.bdd.add_var(str(label))
-        self._declare_atom_variables(sccs)
-        self._needed = self._used_outside(sccs)
+        units = compilation_units(formula.definitions)
+        self._declare_variables(units)
+        self._needed = self._used_outside(units)
         self._atoms: dict[int, int] = {}
-        for scc in sccs:
-            self._compile_scc(scc)
+        for unit in units:
+            self._compile_unit(unit)
         constraints = self.bdd.conjoin(
             [self._exactly_one(g) for g in formula.groups]
-            + [self.bdd.apply_equiv(self.bdd.var(v), self._literal(lit))
+            + [self.bdd.apply_equiv(self.bdd.var(self._level_of[v]), self._literal(lit))
                for v, lit in formula.indicators])
         self.nodes = {name: self.bdd.apply_and(self._conjunction(lits), constraints)
                       for name, lits in formula.roots.items()}
 
-    def _declare_atom_variables(self, sccs: list[list[int]]) -> None:
-        """One BDD variable per atom of a cycle, below the formula's variables.
+    def _declare_variables(self, units: list[list[int]]) -> None:
+        """The formula's variables in order, each atom of a system just above its first choice.
 
-        Only the elimination's intermediate functions mention them (never a
-        result), so where they sit hardly matters: next to their bodies'
-        variables in the breadth-first order, grid 4 and 5 built the same
-        number of nodes (within 1 %), at the top twice as many.  At the bottom
-        the formula's variable ``i`` stays level ``i``.
+        Only the elimination's intermediate functions mention atom variables
+        (never a result).  Placed right above the first choice its own bodies
+        test, an atom's variable stays near the part of the functions its
+        solution changes, so substituting it is local: smokers 30 built 313k
+        nodes instead of 558k with every atom variable at the bottom (1.7 s
+        instead of 8 s), grid 5 416k instead of 437k; all at the top, grid 5
+        built 1.9 M.  Choices count through wrapper atoms (``stress(X)`` of
+        ``0.3::stress(X) :- person(X).``), else every smokers atom fell to
+        the bottom.  An atom with no choice of its own goes to the bottom.
         """
+        formula = self.formula
+        above: dict[int, list[int]] = {}  # formula variable -> atoms placed just above it
+        for unit in units:
+            if is_cyclic(formula.definitions, unit):
+                for atom in unit:
+                    above.setdefault(self._first_choice(atom), []).append(atom)
         self._atom_level: dict[int, int] = {}
-        for scc in sccs:
-            if self._is_cyclic(scc):
-                for atom in scc:
-                    self._atom_level[atom] = self.bdd.add_var(f"atom{atom}")
+        self._level_of: list[int] = []
+        """The BDD level of each formula variable (increasing)."""
+        for var, label in enumerate([*formula.labels, None]):
+            for atom in above.get(var, ()):
+                self._atom_level[atom] = self.bdd.add_var(f"atom{atom}")
+            if label is not None:
+                self._level_of.append(self.bdd.add_var(str(label)))
 
-    def _used_outside(self, sccs: list[list[int]]) -> set[int]:
-        """Atoms used by the roots, the indicators, or an atom of another strongly connected set."""
-        scc_of = {atom: i for i, scc in enumerate(sccs) for atom in scc}
+    def _first_choice(self, atom: int) -> int:
+        """The first formula variable the bodies of ``atom`` test (the variable count if none)."""
+        definitions, variable_of = self.formula.definitions, self.formula.variable_of
+        own = (variable_of.get(wrapped_node(definitions, abs(lit)))
+               for body in definitions[atom] for lit in body)
+        return min((var for var in own if var is not None),
+                   default=self.formula.variable_count)
+
+    def _used_outside(self, units: list[list[int]]) -> set[int]:
+        """Atoms used by the roots, the indicators, or an atom of another unit."""
+        scc_of = {atom: i for i, unit in enumerate(units) for atom in unit}
         used = {abs(lit) for lits in self.formula.roots.values() for lit in lits}
         used.update(abs(lit) for _, lit in self.formula.indicators)
         for atom, bodies in self.formula.definitions.items():
@@ -75,7 +99,10 @@ class BDDCircuit(Circuit):
         """Weights for every BDD level: atom variables weigh (1, 0), a factor 1."""
         if not self._atom_level:
             return weights
-        return list(weights) + [(1.0, 0.0)] * len(self._atom_level)
+        levels = [(1.0, 0.0)] * self.bdd.num_vars
+        for level, weight in zip(self._level_of, weights, strict=True):
+            levels[level] = weight
+        return levels
 
     def wmc(self, root: str, weights: Weights | None = None) -> float:
         return self.bdd.wmc(self.nodes[root], self._level_weights(weights or self.formula.weights))
@@ -85,19 +112,22 @@ class BDDCircuit(Circuit):
         return CircuitSize(nodes, 2 * nodes)
 
     def to_dot(self) -> str:
-        names = [str(label) for label in self.formula.labels]
-        return self.bdd.to_dot(self.nodes, names + [f"atom{a}" for a in self._atom_level])
+        return self.bdd.to_dot(self.nodes, [self.bdd.var_name(level)
+                                            for level in range(self.bdd.num_vars)])
 
     def to_nnf(self) -> tuple[NNF, dict[str, int]]:
         """Decision nodes become ``(¬x ∧ low) ∨ (x ∧ high)``, smoothed over skipped levels."""
-        return bdd_to_nnf(self.bdd, self.nodes, self.formula.variable_count)
+        return bdd_to_nnf(self.bdd, self.nodes, self.formula.variable_count, self._level_of)
 
     # --- compilation -----------------------------------------------------------------
 
     def _literal(self, lit: int) -> int:
         node = abs(lit)
         var = self.formula.variable_of.get(node)
-        value = self.bdd.var(var) if var is not None else self._atoms.get(node, self.bdd.false)
+        if var is not None:
+            value = self.bdd.var(self._level_of[var])
+        else:
+            value = self._atoms.get(node, self.bdd.false)
         return self.bdd.negate(value) if lit < 0 else value
 
     def _conjunction(self, body: Body) -> int:
@@ -106,12 +136,8 @@ class BDDCircuit(Circuit):
     def _definition(self, atom: int) -> int:
         return self.bdd.disjoin([self._conjunction(b) for b in self.formula.definitions[atom]])
 
-    def _is_cyclic(self, scc: list[int]) -> bool:
-        return len(scc) > 1 or any(
-            abs(lit) == scc[0] for body in self.formula.definitions[scc[0]] for lit in body)
-
-    def _compile_scc(self, scc: list[int]) -> None:
-        if not self._is_cyclic(scc):
+    def _compile_unit(self, scc: list[int]) -> None:
+        if not is_cyclic(self.formula.definitions, scc):
             self._atoms[scc[0]] = self._definition(scc[0])
             return
         members = set(scc)
@@ -132,10 +158,69 @@ class BDDCircuit(Circuit):
         bdd = self.bdd
         exactly, none_yet = bdd.false, bdd.true
         for var in reversed(group):
-            x = bdd.var(var)
+            x = bdd.var(self._level_of[var])
             exactly = bdd.ite(x, none_yet, exactly)
             none_yet = bdd.apply_and(bdd.negate(x), none_yet)
         return exactly
+
+
+def is_cyclic(definitions: dict[int, list[Body]], unit: list[int]) -> bool:
+    """Whether ``unit`` (a list of atoms) needs solving: several atoms, or one on itself."""
+    return len(unit) > 1 or any(abs(lit) == unit[0] for body in definitions[unit[0]]
+                                for lit in body)
+
+
+def compilation_units(definitions: dict[int, list[Body]]) -> list[list[int]]:
+    """The strongly connected atom sets in dependency order, cyclic ones grown upwards.
+
+    An acyclic atom that depends, positively and through other such atoms,
+    on one cyclic set alone joins that set's system of equations instead of
+    being built from its final functions.  Then only the atoms that the
+    roots or later units use need final functions, which the elimination
+    has to substitute back: on smokers 30, ``smokes(1)`` (no one's friend)
+    joins, so three atoms need final functions instead of five, and the
+    disjunctions of 55k-node finals that built ``smokes(1)`` are gone
+    (with every atom variable at the bottom: 627k nodes built instead of
+    1.75 M, 8 s instead of 13 s).  A set that a unit it does not absorb depends on is
+    closed: it is compiled before that unit, so it takes no later atom.
+    """
+    sccs = strongly_connected_atoms(definitions)
+    placed: list[tuple[int, list[int]]] = []  # (position in ``sccs``, unit)
+    system_of: dict[int, int] = {}  # a system's atom -> its index in ``systems``
+    systems: list[list[int]] = []
+    last: list[int] = []  # position of each system's latest atom
+    closed: set[int] = set()
+    reaches: dict[int, frozenset[int]] = {}  # an atom outside systems -> systems below it
+    for position, scc in enumerate(sccs):
+        below: set[int] = set()
+        negated = False
+        for atom in scc:
+            for body in definitions[atom]:
+                for lit in body:
+                    dep = abs(lit)
+                    if dep in scc or dep not in definitions:
+                        continue
+                    found = {system_of[dep]} if dep in system_of else reaches[dep]
+                    below |= found
+                    negated |= lit < 0 and bool(found)
+        if not is_cyclic(definitions, scc) and len(below) == 1 and not negated \
+                and not below & closed:
+            index = below.pop()
+            systems[index].append(scc[0])
+            system_of[scc[0]] = index
+            last[index] = position
+            continue
+        closed |= below
+        if is_cyclic(definitions, scc):
+            system_of.update((atom, len(systems)) for atom in scc)
+            systems.append(list(scc))
+            last.append(position)
+        else:
+            reaches[scc[0]] = frozenset(below)
+            placed.append((position, scc))
+    placed += [(last[i], system) for i, system in enumerate(systems)]
+    placed.sort(key=lambda item: item[0])
+    return [unit for _, unit in placed]
 
 
 def strongly_connected_atoms(definitions: dict[int, list[Body]]) -> list[list[int]]:
@@ -185,13 +270,22 @@ def strongly_connected_atoms(definitions: dict[int, list[Body]]) -> list[list[in
     return result
 
 
-def bdd_to_nnf(bdd: BDD, roots: dict[str, int], num_vars: int) -> tuple[NNF, dict[str, int]]:
-    """Smooth d-DNNF of BDD roots over the levels ``0 .. num_vars - 1``.
+def bdd_to_nnf(bdd: BDD, roots: dict[str, int], num_vars: int,
+               levels: Sequence[int] | None = None) -> tuple[NNF, dict[str, int]]:
+    """Smooth d-DNNF of BDD roots over the variables ``0 .. num_vars - 1``.
 
-    An edge that skips levels is conjoined with ``x ∨ ¬x`` for each skipped
-    variable, taken as a few shared blocks of a segment tree over the levels,
-    so a long skip costs O(log n) edges, not O(n).
+    ``levels[k]`` is the BDD level of variable ``k`` (increasing; by default
+    ``k``); other levels (a compiler's auxiliary variables) must not occur
+    in the roots.  An edge that skips variables is conjoined with ``x ∨ ¬x``
+    for each skipped one, taken as a few shared blocks of a segment tree
+    over the variables, so a long skip costs O(log n) edges, not O(n).
     """
+    levels = list(range(num_vars)) if levels is None else list(levels)
+    variable_at = {level: k for k, level in enumerate(levels)}
+
+    def variables_above(level: int) -> int:
+        return bisect.bisect_left(levels, level)
+
     nnf = NNF()
     smooth = _Smoothing(nnf, num_vars)
     signed = _signed_nodes(bdd, roots.values())
@@ -201,13 +295,16 @@ def bdd_to_nnf(bdd: BDD, roots: dict[str, int], num_vars: int) -> tuple[NNF, dic
     level_of = bdd.level
     for u in sorted(signed, key=level_of, reverse=True):
         level, low, high = bdd.succ(u)
-        if level >= num_vars:
+        k = variable_at.get(level)
+        if k is None:
             raise ValueError("a root depends on a variable outside the formula")
         image[u] = nnf.disjoin([
-            nnf.conjoin([negative[level], smooth(level + 1, level_of(low)), image[low]]),
-            nnf.conjoin([positive[level], smooth(level + 1, level_of(high)), image[high]])])
-    return nnf, {name: nnf.conjoin([smooth(0, bdd.level(u)), image[u]]) if u != bdd.false
-                 else nnf.false for name, u in roots.items()}
+            nnf.conjoin([negative[k], smooth(k + 1, variables_above(level_of(low))),
+                         image[low]]),
+            nnf.conjoin([positive[k], smooth(k + 1, variables_above(level_of(high))),
+                         image[high]])])
+    return nnf, {name: nnf.conjoin([smooth(0, variables_above(level_of(u))), image[u]])
+                 if u != bdd.false else nnf.false for name, u in roots.items()}
 
 
 def _signed_nodes(bdd: BDD, roots) -> set[int]:

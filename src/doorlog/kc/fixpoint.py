@@ -87,13 +87,17 @@ def _substitute_back(bdd: BDD, order: dict[int, None], eqs: dict[int, int],
 
     The needed atoms are eliminated last, so when one is eliminated the
     atoms left in its equation are needed atoms eliminated after it, whose
-    final functions are known by the time it is reached here.
+    final functions are known by the time it is reached here.  The
+    smallest of them are substituted first, while the function they go into
+    is still small (smokers 30: 313k nodes built instead of 361k).
     """
     final: dict[int, int] = {}
+    size: dict[int, int] = {}
     for atom in reversed(order):
         if atom in needed:
             f = eqs[atom]
-            for dep in deps[atom]:
+            for dep in sorted(deps[atom], key=size.__getitem__):
                 f = bdd.compose(f, level_of[dep], final[dep])
             final[atom] = f
+            size[atom] = bdd.node_count([f])
     return final

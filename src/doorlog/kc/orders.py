@@ -29,6 +29,7 @@ Every order keeps the heads of one annotated disjunction adjacent.
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Collection, Mapping
 
 from doorlog.grounding.ground_program import GroundProgram
 
@@ -97,10 +98,10 @@ def _atom_links(program: GroundProgram, reached: list[int]) -> dict[int, set[int
     """Per atom, the choices of its bodies and the choices beside it in other bodies."""
     links: dict[int, set[int]] = {}
     for atom in reached:
-        if atom in program.choices or _wrapped(program, atom) != atom:
+        if atom in program.choices or wrapped_node(program.bodies, atom) != atom:
             continue
         for body in program.bodies[atom]:
-            members = [_wrapped(program, abs(lit)) for lit in body]
+            members = [wrapped_node(program.bodies, abs(lit)) for lit in body]
             choices = {m for m in members if m in program.choices}
             for member in [atom, *members]:
                 if member not in program.choices:
@@ -108,11 +109,15 @@ def _atom_links(program: GroundProgram, reached: list[int]) -> dict[int, set[int
     return links
 
 
-def _wrapped(program: GroundProgram, node: int) -> int:
-    """The node an atom merely renames (one body of one literal), transitively."""
+def wrapped_node(bodies: Mapping[int, Collection[tuple[int, ...]]], node: int) -> int:
+    """The node an atom merely renames (one body of one literal), transitively.
+
+    ``bodies`` has the atoms' bodies (choices have none): a ground program's
+    or a formula's definitions.
+    """
     seen = {node}
-    while node not in program.choices and len(program.bodies[node]) == 1:
-        (body,) = program.bodies[node]
+    while node in bodies and len(bodies[node]) == 1:
+        (body,) = bodies[node]
         if len(body) != 1 or abs(body[0]) in seen:
             break
         node = abs(body[0])
