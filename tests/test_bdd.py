@@ -497,6 +497,13 @@ def test_random_formulas_over_many_variables() -> None:
 def test_node_limit_stops_a_growing_compilation():
     from doorlog.kc.bdd import NodeLimitExceeded
 
+    bdd = BDD()
+    xs = [bdd.var(bdd.add_var()) for _ in range(12)]
+    f = bdd.disjoin([bdd.apply_and(x, y) for x, y in zip(xs[::2], xs[1::2], strict=True)])
+    bdd.node_limit = len(bdd._var) + 1  # restrict makes nodes too
+    with pytest.raises(NodeLimitExceeded):
+        bdd.restrict(f, {11: True})
+
     bdd = BDD(node_limit=10)
     xs = [bdd.var(bdd.add_var()) for _ in range(20)]
     with pytest.raises(NodeLimitExceeded):

@@ -97,7 +97,8 @@ class BDD:
         index = len(self._names)
         self._names.append(f"x{index}" if name is None else name)
         self._var[0] = index + 1
-        self._var_nodes.append(self._mk(index, FALSE, TRUE))
+        self._var_nodes.append(bdd_apply.make_node(  # never refused by ``node_limit``
+            self._var, self._lo, self._hi, self._unique, index, FALSE, TRUE))
         return index
 
     def var(self, index: int) -> int:
@@ -128,8 +129,9 @@ class BDD:
         return self._var[i], self._lo[i] ^ c, self._hi[i] ^ c
 
     def _mk(self, v: int, lo: int, hi: int) -> int:
-        """The unique node ``v ? hi : lo`` (reduced, low edge regular)."""
-        return bdd_apply.make_node(self._var, self._lo, self._hi, self._unique, v, lo, hi)
+        """The unique node ``v ? hi : lo`` (reduced, low edge regular), within ``node_limit``."""
+        return bdd_apply.make_node(self._var, self._lo, self._hi, self._unique, v, lo, hi,
+                                   self._limit)
 
     # ---------------------------------------------------------------- operations
 

@@ -71,11 +71,15 @@ class BDDCircuit(Circuit):
         self._atom_level: dict[int, int] = {}
         self._level_of: list[int] = []
         """The BDD level of each formula variable (increasing)."""
-        for var, label in enumerate([*formula.labels, None]):
+
+        def add_atom_variables(var: int) -> None:
             for atom in above.get(var, ()):
                 self._atom_level[atom] = self.bdd.add_var(f"atom{atom}")
-            if label is not None:
-                self._level_of.append(self.bdd.add_var(str(label)))
+
+        for var, label in enumerate(formula.labels):
+            add_atom_variables(var)
+            self._level_of.append(self.bdd.add_var(str(label)))
+        add_atom_variables(formula.variable_count)
 
     def _first_choice(self, atom: int) -> int:
         """The first formula variable the bodies of ``atom`` test (the variable count if none)."""
