@@ -42,9 +42,11 @@ BATCH = 10_000
 
 
 def child(path: str, knowledge: str, throughput: bool) -> None:
-    """Run in the child process: query, record every compiled circuit, print JSON."""
-    import numpy as np
+    """Run in the child process: query, record every compiled circuit, print JSON.
 
+    numpy is imported only for the throughput step, as ``doorlog query`` never
+    imports it: otherwise its import would count in every end-to-end time.
+    """
     import doorlog.inference as inference
     from doorlog import Program
 
@@ -66,6 +68,8 @@ def child(path: str, knowledge: str, throughput: bool) -> None:
               "nodes": sum(c.size().nodes for c in circuits),
               "edges": sum(c.size().edges for c in circuits)}
     if throughput and circuits:
+        import numpy as np
+
         biggest = max(circuits, key=lambda c: c.size().edges)
         weights = np.array(biggest.formula.weights, dtype=float).reshape(-1, 2)
         rng = np.random.default_rng(1)
