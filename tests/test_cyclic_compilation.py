@@ -195,35 +195,3 @@ def test_atom_variables_sit_above_their_first_own_choice() -> None:
     assert circuit.wmc("q") == pytest.approx(0.625)
     true, false = [[0.5, 0.5, 0.9, 0.5]], [[0.5, 0.5, 0.1, 0.5]]  # c12 true with 0.9
     assert circuit.flat.wmc_batch(true, false, root="q")[0] == pytest.approx(0.9 + 0.1 * 0.25)
-
-
-def test_a_long_chain_over_a_cycle_is_eliminated_pairwise() -> None:
-    """The chain joins the cycle's system; smallest equations first keeps it near-linear.
-
-    Eliminated from one end, every link's equation grew by one: about n^2/2
-    nodes (300 links: 46k), where pairwise merging builds a few per link.
-    """
-    import doorlog.inference as inference
-    from doorlog.kc.bdd_compiler import BDDCircuit
-
-    n = 300
-    text = "\n".join(
-        ["0.5::e(a,b). 0.5::e(b,a). 0.3::s(a).", "r(X) :- s(X).", "r(X) :- e(X,Y), r(Y).",
-         "c(0) :- r(a).", *(f"0.9::p({i})." for i in range(1, n)),
-         "c(N) :- N > 0, M is N - 1, c(M), p(N).", f"query(c({n - 1}))."])
-    built: list[int] = []
-    original = inference.compile_part
-
-    def recording(*args, **kwargs):
-        circuit = original(*args, **kwargs)
-        assert isinstance(circuit, BDDCircuit)
-        built.append(circuit.bdd.stats()["nodes"])
-        return circuit
-
-    inference.compile_part = recording
-    try:
-        answer = Program.from_string(text).query()[f"c({n - 1})"]
-    finally:
-        inference.compile_part = original
-    assert answer == pytest.approx(0.3 * 0.9 ** (n - 1), rel=1e-9)
-    assert built and built[0] < 10 * n

@@ -55,10 +55,10 @@ class BDDCircuit(Circuit):
         Only the elimination's intermediate functions mention atom variables
         (never a result).  Placed right above the first choice its own bodies
         test, an atom's variable stays near the part of the functions its
-        solution changes, so substituting it is local: smokers 30 built 330k
-        nodes instead of 591k with every atom variable at the bottom (1.5 s
-        instead of 7.5 s), grid 5 416k instead of 516k; all at the top, grid 5
-        built 1.2 M.  Choices count through wrapper atoms (``stress(X)`` of
+        solution changes, so substituting it is local: smokers 30 built 313k
+        nodes instead of 558k with every atom variable at the bottom (1.7 s
+        instead of 8 s), grid 5 416k instead of 437k; all at the top, grid 5
+        built 1.9 M.  Choices count through wrapper atoms (``stress(X)`` of
         ``0.3::stress(X) :- person(X).``), else every smokers atom fell to
         the bottom.  An atom with no choice of its own goes to the bottom.
         """

@@ -34,14 +34,8 @@ def least_solution(bdd: BDD, equations: dict[int, int], deps: dict[int, set[int]
     mentions; ``level_of[x]`` is the BDD level of the variable of atom ``x``.
     Atoms are eliminated greedily by the product of their users and their
     dependencies (a min-fill-like estimate of the work and of the new
-    dependencies it creates; no dependency counts as one, since the
-    substitution is still work), then by the size of their equation, the
-    needed atoms last, so that only their functions need substituting back.
-    The size breaks the ties of a chain ``c(N) :- c(M), p(N).`` over a
-    cycle: by product alone, each solved link made the next one the only
-    atom without dependencies, the chain was eliminated from one end, and
-    its equations grew link by link (3,000 links: 21 s and 1.3 GB); smallest
-    first, links merge pairwise (1.2 s and 50 MB).
+    dependencies it creates), the needed atoms last, so that only their
+    functions need substituting back.
     """
     eqs = dict(equations)
     deps = {atom: set(d) - {atom} for atom, d in deps.items()}
@@ -50,24 +44,19 @@ def least_solution(bdd: BDD, equations: dict[int, int], deps: dict[int, set[int]
         for dep in d:
             users[dep].add(atom)
 
-    size = {atom: bdd.node_count([eq]) for atom, eq in eqs.items()}
-
-    def key(atom: int) -> tuple[bool, int, int, int]:
-        return atom in needed, max(1, len(users[atom]) * len(deps[atom])), size[atom], atom
+    def key(atom: int) -> tuple[bool, int, int]:
+        return atom in needed, len(users[atom]) * len(deps[atom]), atom
 
     heap = [key(atom) for atom in eqs]
     heapq.heapify(heap)
     order: dict[int, None] = {}
     while heap:
         entry = heapq.heappop(heap)
-        atom = entry[3]
+        atom = entry[2]
         if atom not in order and entry == key(atom):  # else a stale entry
             touched = users[atom] | deps[atom]
-            changed = set(users[atom])
             _eliminate(bdd, atom, eqs, deps, users, level_of)
             order[atom] = None
-            for user in changed:
-                size[user] = bdd.node_count([eqs[user]])
             for other in touched:
                 heapq.heappush(heap, key(other))
     return _substitute_back(bdd, order, eqs, deps, level_of, needed)
@@ -100,7 +89,7 @@ def _substitute_back(bdd: BDD, order: dict[int, None], eqs: dict[int, int],
     atoms left in its equation are needed atoms eliminated after it, whose
     final functions are known by the time it is reached here.  The
     smallest of them are substituted first, while the function they go into
-    is still small (smokers 30: 330k nodes built instead of 378k).
+    is still small (smokers 30: 313k nodes built instead of 361k).
     """
     final: dict[int, int] = {}
     size: dict[int, int] = {}
