@@ -184,9 +184,9 @@ def compilation_units(definitions: dict[int, list[Body]]) -> list[list[int]]:
     has to substitute back: on smokers 30, ``smokes(1)`` (no one's friend)
     joins, so three atoms need final functions instead of five, and the
     disjunctions of 55k-node finals that built ``smokes(1)`` are gone
-    (with every atom variable at the bottom: 627k nodes built instead of
-    1.75 M, 8 s instead of 13 s).  A set that a unit it does not absorb depends on is
-    closed: it is compiled before that unit, so it takes no later atom.
+    (313k nodes built instead of 1.20 M).  A set that a unit it does not
+    absorb depends on is closed: it is compiled before that unit, so it
+    takes no later atom.
     """
     sccs = strongly_connected_atoms(definitions)
     placed: list[tuple[int, list[int]]] = []  # (position in ``sccs``, unit)
