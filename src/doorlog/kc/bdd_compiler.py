@@ -140,21 +140,21 @@ class BDDCircuit(Circuit):
     def _definition(self, atom: int) -> int:
         return self.bdd.disjoin([self._conjunction(b) for b in self.formula.definitions[atom]])
 
-    def _compile_unit(self, scc: list[int]) -> None:
-        if not is_cyclic(self.formula.definitions, scc):
-            self._atoms[scc[0]] = self._definition(scc[0])
+    def _compile_unit(self, unit: list[int]) -> None:
+        if not is_cyclic(self.formula.definitions, unit):
+            self._atoms[unit[0]] = self._definition(unit[0])
             return
-        members = set(scc)
+        members = set(unit)
         deps: dict[int, set[int]] = {}
-        for atom in scc:
+        for atom in unit:
             deps[atom] = set()
             for body in self.formula.definitions[atom]:
                 if any(lit < 0 and -lit in members for lit in body):
                     raise NegativeCycle(
-                        f"Negative cycle detected among {len(scc)} ground atoms")
+                        f"Negative cycle detected among {len(unit)} ground atoms")
                 deps[atom].update(lit for lit in body if lit in members)
             self._atoms[atom] = self.bdd.var(self._atom_level[atom])
-        equations = {atom: self._definition(atom) for atom in scc}
+        equations = {atom: self._definition(atom) for atom in unit}
         self._atoms.update(least_solution(self.bdd, equations, deps, self._atom_level,
                                           members & self._needed))
 
@@ -207,15 +207,15 @@ def compilation_units(definitions: dict[int, list[Body]]) -> list[list[int]]:
                     found = {system_of[dep]} if dep in system_of else reaches[dep]
                     below |= found
                     negated |= lit < 0 and bool(found)
-        if not is_cyclic(definitions, scc) and len(below) == 1 and not negated \
-                and not below & closed:
+        cyclic = is_cyclic(definitions, scc)
+        if not cyclic and len(below) == 1 and not negated and not below & closed:
             index = below.pop()
             systems[index].append(scc[0])
             system_of[scc[0]] = index
             last[index] = position
             continue
         closed |= below
-        if is_cyclic(definitions, scc):
+        if cyclic:
             system_of.update((atom, len(systems)) for atom in scc)
             systems.append(list(scc))
             last.append(position)
