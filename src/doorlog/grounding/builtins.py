@@ -35,13 +35,27 @@ from doorlog.terms import (
 Args = tuple[Term_, ...]
 Builtin = Callable[[Args, Term], Iterable[Bindings]]
 BUILTINS: dict[tuple[str, int], Builtin] = {}
+CONTROL: dict[tuple[str, int], bool] = {
+    (",", 2): False, (";", 2): False, ("true", 0): False, ("fail", 0): False,
+    ("false", 0): False, ("->", 2): True, ("\\+", 1): True, ("not", 1): True,
+    ("findall", 3): True, ("forall", 2): True}
+"""The control and meta predicates, which the engine runs itself, each with
+whether it tests instantiation: a negation, an if-then-else condition or a
+findall/3 goal with unbound variables answers otherwise than its instances."""
+INSTANTIATION_TESTS: set[tuple[str, int]] = set()
+"""The builtins whose success depends on how instantiated their arguments are,
+not only on what they unify with (``var/1``, ``==/2``, ``\\=/2``, the standard
+order): see :mod:`doorlog.grounding.sensitivity`."""
 
 
-def builtin(name: str, arity: int) -> Callable[[Builtin], Builtin]:
+def builtin(name: str, arity: int,
+            tests_instantiation: bool = False) -> Callable[[Builtin], Builtin]:
     """Register the decorated function as the builtin ``name/arity``."""
 
     def register(function: Builtin) -> Builtin:
         BUILTINS[(name, arity)] = function
+        if tests_instantiation:
+            INSTANTIATION_TESTS.add((name, arity))
         return function
 
     return register
@@ -132,25 +146,24 @@ def _succeed_if(condition: bool) -> Iterator[Bindings]:
 # --- unification and comparison -----------------------------------------------------
 
 
-BUILTINS[("=", 2)] = lambda args, goal: unified((args[0], args[1]))
-BUILTINS[("\\=", 2)] = lambda args, goal: _succeed_if(
-    not unify(args[0], args[1], {}, lenient_quotes=True)
-)
-BUILTINS[("==", 2)] = lambda args, goal: _succeed_if(args[0] == args[1])
-BUILTINS[("\\==", 2)] = lambda args, goal: _succeed_if(args[0] != args[1])
+builtin("=", 2)(lambda args, goal: unified((args[0], args[1])))
+builtin("\\=", 2, tests_instantiation=True)(lambda args, goal: _succeed_if(
+    not unify(args[0], args[1], {}, lenient_quotes=True)))
+builtin("==", 2, tests_instantiation=True)(lambda args, goal: _succeed_if(args[0] == args[1]))
+builtin("\\==", 2, tests_instantiation=True)(
+    lambda args, goal: _succeed_if(args[0] != args[1]))
 
 
 def _order_test(test: Callable[[int], bool]) -> Builtin:
     return lambda args, goal: _succeed_if(test(compare_terms(args[0], args[1])))
 
 
-BUILTINS[("@<", 2)] = _order_test(lambda c: c < 0)
-BUILTINS[("@>", 2)] = _order_test(lambda c: c > 0)
-BUILTINS[("@=<", 2)] = _order_test(lambda c: c <= 0)
-BUILTINS[("@>=", 2)] = _order_test(lambda c: c >= 0)
+for _name, _test in {"@<": lambda c: c < 0, "@>": lambda c: c > 0,
+                     "@=<": lambda c: c <= 0, "@>=": lambda c: c >= 0}.items():
+    builtin(_name, 2, tests_instantiation=True)(_order_test(_test))
 
 
-@builtin("compare", 3)
+@builtin("compare", 3, tests_instantiation=True)
 def compare(args: Args, goal: Term) -> Iterator[Bindings]:
     """``compare(Order, A, B)``; Order must be unbound or one of ``<`` ``=`` ``>``."""
     order, a, b = args
@@ -194,7 +207,7 @@ _TYPE_TESTS: dict[str, Callable[[Term_], bool]] = {
     "rational": lambda t: False,
 }
 for _name, _test in _TYPE_TESTS.items():
-    BUILTINS[(_name, 1)] = _type_test(_test)
+    builtin(_name, 1, tests_instantiation=True)(_type_test(_test))
 
 
 # --- term construction and inspection ---------------------------------------------
@@ -253,7 +266,7 @@ def arg(args: Args, goal: Term) -> Iterator[Bindings]:
         yield from unified((index, Number(position)), (argument, value))
 
 
-@builtin("copy_term", 2)
+@builtin("copy_term", 2, tests_instantiation=True)
 def copy_term(args: Args, goal: Term) -> Iterator[Bindings]:
     """A copy with fresh variables (beyond ProbLog, which has no copy_term/2)."""
     return unified((rename(args[0], {}), args[1]))
@@ -324,13 +337,13 @@ def _sorted(args: Args, goal: Term, mode: str = "L*", **how) -> Iterator[Binding
     return unified((args[-1], make_list(sort_terms(items, **how))))
 
 
-@builtin("sort", 2)
+@builtin("sort", 2, tests_instantiation=True)
 def sort(args: Args, goal: Term) -> Iterator[Bindings]:
     """Standard order without duplicates (variables stay distinct)."""
     return _sorted(args, goal, unique=True)
 
 
-@builtin("msort", 2)
+@builtin("msort", 2, tests_instantiation=True)
 def msort(args: Args, goal: Term) -> Iterator[Bindings]:
     """Standard order, keeping duplicates (not in ProbLog; SWI's msort/2)."""
     return _sorted(args, goal)
@@ -350,13 +363,13 @@ def _argument_key(position: int, goal: Term, signature: str = "") -> Callable[[T
     return key
 
 
-@builtin("keysort", 2)
+@builtin("keysort", 2, tests_instantiation=True)
 def keysort(args: Args, goal: Term) -> Iterator[Bindings]:
     """Stable sort of Key-Value pairs on Key (not in ProbLog; ISO keysort/2)."""
     return _sorted(args, goal, key=_argument_key(1, goal, "-/2"))
 
 
-@builtin("sort", 4)
+@builtin("sort", 4, tests_instantiation=True)
 def sort4(args: Args, goal: Term) -> Iterator[Bindings]:
     """``sort(Key, Order, List, Sorted)`` as in SWI (not in ProbLog); stable."""
     key, order = args[0], args[1]

@@ -11,6 +11,11 @@ text                            kind        meaning
 ``p1::h1; p2::h2 :- b.``        ``AD``      one clause per head, sharing a group
 ==============================  ==========  =====================================
 
+A negative head (``\\+h :- b.``, ``p::\\+h :- b.``) makes ``h`` false in the
+worlds where that clause fires, whatever its positive clauses say.  As in
+ProbLog, such a predicate is split: its positive clauses define ``'h$pos'``,
+its negative ones ``'h$neg'``, and ``h :- 'h$pos', \\+ 'h$neg'.`` joins them.
+
 Probabilities stay terms until grounding, because they may be arithmetic
 (``1/3::d``) or bound by the body (``P::a(P) :- w(P)``).  A learnable
 annotation ``t(_)`` / ``t(0.3)`` is kept as such for the learner.  Reading
@@ -20,7 +25,7 @@ files and running directives is the loader's job (``doorlog.loader``).
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from doorlog.errors import DoorlogError, Location, ParseError
@@ -71,6 +76,8 @@ class ClauseDB:
         self._by_key: dict[tuple[str, int], list[Clause]] = {}
         self._index: dict[tuple[str, int], dict[Term_, list[Clause]] | None] = {}
         self._ad_count = 0
+        self._split: set[tuple[str, int]] = set()
+        """Predicates with negative heads, whose positive clauses define ``'h$pos'``."""
         self.loaded: set[Path] = set()
 
     def __contains__(self, key: tuple[str, int]) -> bool:
@@ -78,13 +85,39 @@ class ClauseDB:
 
     def add(self, head: Term, body: Term_, kind: Kind, probability: Term_ | None = None,
             group: int | None = None, head_position: int = 0,
-            location: Location | None = None, source: Term_ = TRUE) -> Clause:
-        clause = Clause(head, body, kind, len(self.clauses), probability, group,
-                        head_position, location, source)
-        self.clauses.append(clause)
-        self._by_key.setdefault(head.key, []).append(clause)
-        self._index.pop(head.key, None)
+            location: Location | None = None, source: Term_ = TRUE,
+            negative: bool = False) -> Clause:
+        """Add a clause; ``negative`` for a head written ``\\+head``."""
+        if negative:
+            if head.key not in self._split:
+                self._split_predicate(head, location)
+            head = _part(head, NEGATIVE)
+        elif head.key in self._split:
+            head = _part(head, POSITIVE)
+        return self._store(Clause(head, body, kind, len(self.clauses), probability, group,
+                                  head_position, location, source))
+
+    def _store(self, clause: Clause) -> Clause:
+        if clause.index == len(self.clauses):
+            self.clauses.append(clause)
+        else:
+            self.clauses[clause.index] = clause
+        self._by_key.setdefault(clause.head.key, []).append(clause)
+        self._index.pop(clause.head.key, None)
         return clause
+
+    def _split_predicate(self, head: Term, location: Location | None) -> None:
+        """Move a predicate's clauses to its positive part and join the two parts."""
+        self._split.add(head.key)
+        for clause in self._by_key.pop(head.key, []):
+            self._store(replace(clause, head=_part(clause.head, POSITIVE)))
+        self._index.pop(head.key, None)
+        general = Term(head.functor, tuple(Var() for _ in head.args), head.quoted)
+        for part in (POSITIVE, NEGATIVE):  # defined, even while one part has no clause
+            self._by_key.setdefault(_part(general, part).key, [])
+        body = Term(",", (_part(general, POSITIVE),
+                          Term("\\+", (_part(general, NEGATIVE),))))
+        self._store(Clause(general, body, Kind.RULE, len(self.clauses), location=location))
 
     def new_group(self) -> int:
         self._ad_count += 1
@@ -116,6 +149,14 @@ class ClauseDB:
         return index
 
 
+POSITIVE, NEGATIVE = "$pos", "$neg"
+
+
+def _part(head: Term, part: str) -> Term:
+    """The head of a split predicate's positive or negative part: ``'h$pos'``."""
+    return Term(head.functor + part, head.args, head.quoted, head.location)
+
+
 def _indexable(arg: Term_) -> bool:
     return type(arg) is not Var and not (type(arg) is Term and arg.args)
 
@@ -123,14 +164,14 @@ def _indexable(arg: Term_) -> bool:
 def add_clause(db: ClauseDB, head: Term_, body: Term_, location: Location | None) -> None:
     if type(head) is Term and head.functor == "::" and head.arity == 2:
         prob, atom = head.args
-        _check_head(atom, location)
+        atom, negative = _literal(atom, location)
         kind = Kind.FACT if body == TRUE else Kind.PRULE
-        db.add(atom, body, kind, prob, location=location)
+        db.add(atom, body, kind, prob, location=location, negative=negative)
     elif type(head) is Term and head.functor == ";" and head.arity == 2:
         _add_disjunction(db, head, body, location)
     else:
-        _check_head(head, location)
-        db.add(head, body, Kind.RULE, location=location)
+        atom, negative = _literal(head, location)
+        db.add(atom, body, Kind.RULE, location=location, negative=negative)
 
 
 def _add_disjunction(db: ClauseDB, head: Term, body: Term_, location: Location | None) -> None:
@@ -141,8 +182,9 @@ def _add_disjunction(db: ClauseDB, head: Term, body: Term_, location: Location |
             raise ParseError(f"Annotated disjunction head without probability: {choice}",
                              location)
         prob, atom = choice.args
-        _check_head(atom, location)
-        db.add(atom, body, Kind.AD, prob, group, position, location, Term(";", (head, body)))
+        atom, negative = _literal(atom, location)
+        db.add(atom, body, Kind.AD, prob, group, position, location, Term(";", (head, body)),
+               negative)
 
 
 def _disjuncts(term: Term_) -> list[Term_]:
@@ -154,6 +196,10 @@ def _disjuncts(term: Term_) -> list[Term_]:
     return result
 
 
-def _check_head(head: Term_, location: Location | None) -> None:
-    if type(head) is not Term:
+def _literal(head: Term_, location: Location | None) -> tuple[Term, bool]:
+    """A clause head's atom, and whether it is negated (``\\+h``)."""
+    negative = type(head) is Term and head.functor == "\\+" and head.arity == 1
+    atom = head.args[0] if negative else head
+    if type(atom) is not Term:
         raise DoorlogError(f"Invalid clause head: {head}", location)
+    return atom, negative

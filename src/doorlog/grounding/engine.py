@@ -33,10 +33,11 @@ from doorlog.errors import (
     UnknownClause,
 )
 from doorlog.grounding.arithmetic import evaluate
-from doorlog.grounding.builtins import BUILTINS
+from doorlog.grounding.builtins import BUILTINS, CONTROL
 from doorlog.grounding.clausedb import Clause, ClauseDB, Kind, is_learnable
 from doorlog.grounding.ground_program import GroundProgram
-from doorlog.grounding.tables import Frame, GroundingLimits, Mode, Status, Table
+from doorlog.grounding.sensitivity import goal_is_sensitive, sensitive_predicates
+from doorlog.grounding.tables import PROOF_MODES, Frame, GroundingLimits, Mode, Status, Table
 from doorlog.grounding.unify import Bindings, rename, substitute, unify, variant_key
 from doorlog.terms import NIL, Number, Term, Term_, Var, is_ground, list_items, make_list
 
@@ -44,10 +45,6 @@ Literals = tuple[int, ...]
 Solution = tuple[Bindings, Literals]
 Answers = list[tuple[Term_, int]]
 """A table's answers: (instance of the call, literal; 0 when certainly true)."""
-
-CONTROL = {(",", 2), (";", 2), ("->", 2), ("\\+", 1), ("not", 1), ("findall", 3),
-           ("forall", 2), ("true", 0), ("fail", 0), ("false", 0)}
-
 
 _PUSHED = object()
 
@@ -63,9 +60,11 @@ class Grounder:
         """Current values of learnable ``t(...)`` probabilities, by clause index."""
         self.program = GroundProgram()
         self._tables: dict[Term_, Table] = {}
+        self._sensitive: set[tuple[str, int]] | None = None
         self._choices: dict[object, int] = {}
         self._groups: dict[object, int] = {}
         self._answer_count = 0
+        self._proof_count = 0
         self._incomplete_reads = 0
         self._dfs_counter = 0
 
@@ -82,12 +81,28 @@ class Grounder:
 
     # --- the trampoline ------------------------------------------------------------
 
-    def _table(self, goal: Term, location: Location | None) -> Table:
+    def _table(self, goal: Term, location: Location | None, proofs: bool = False) -> Table:
+        """The table of a call; with ``proofs`` the one listing the call's every proof."""
         key = variant_key(goal)
+        if proofs:
+            key = ("$proofs", key)
         table = self._tables.get(key)
         if table is None:
-            table = self._tables[key] = Table(rename(goal, {}), location)
+            table = self._tables[key] = Table(
+                rename(goal, {}), location, scope=self._answer_scope(goal, key),
+                proofs=[] if proofs else None)
         return table
+
+    def _answer_scope(self, goal: Term, key: Term_) -> Term_ | None:
+        """The key of the call if its answers must not share nodes with other calls'."""
+        if goal.ground:
+            return None
+        if self._sensitive is None:
+            self._sensitive = sensitive_predicates(self.db)
+        signature = (goal.functor, goal.arity)
+        own = goal_is_sensitive(goal, self._sensitive) if signature in CONTROL or (
+            signature in BUILTINS and not goal.quoted) else goal.key in self._sensitive
+        return key if own else None
 
     def _run(self, root: Table) -> None:
         stack: list[Frame] = []
@@ -114,6 +129,8 @@ class Grounder:
                 f"in {table.goal.signature} (calls such as {table.goal} never end)",
                 table.location)
         table.status = Status.ACTIVE
+        if table.proofs is not None:
+            table.proofs.clear()  # a table is pushed again to re-evaluate it
         table.index = table.low = self._dfs_counter
         self._dfs_counter += 1
         tarjan.append(table)
@@ -122,8 +139,13 @@ class Grounder:
 
     def _serve(self, goal: Term, mode: Mode, site, frame: Frame, stack, tarjan):
         """Answer a request for the answers of ``goal``, or push its table."""
-        table = self._table(goal, goal.location)
+        table = self._table(goal, goal.location, proofs=mode in PROOF_MODES)
         status = table.status
+        if mode is Mode.PROOFS and (status is Status.ACTIVE or status is Status.EVALUATED):
+            # The proofs of a goal within its own proofs would never end: in a
+            # recursion, as in ProbLog's cycles, a call's proofs are its answers.
+            mode, table = Mode.CALL, self._table(goal, goal.location)
+            status = table.status
         if status is Status.COMPLETE:
             return self._answer_list(table)
         if status is Status.ACTIVE or status is Status.EVALUATED:
@@ -142,7 +164,7 @@ class Grounder:
         if table.low < table.index:
             table.status = Status.EVALUATED
             stack.pop()
-            if frame.mode is not Mode.CALL:
+            if frame.mode is Mode.NEGATION or frame.mode is Mode.AGGREGATE:
                 raise self._cycle_error(frame.mode, table, table.goal, frame.site, stack)
             caller = stack[-1].table
             caller.low = min(caller.low, table.low)
@@ -171,6 +193,8 @@ class Grounder:
                 table.location)
         while tarjan[-1] is not table:
             tarjan.pop().status = Status.STALE
+        if table.proofs is not None:
+            table.proofs.clear()
         frame.answers_at_start = self._answer_count
         frame.reads_at_start = self._incomplete_reads
         frame.steps = self._evaluate(table)
@@ -193,6 +217,10 @@ class Grounder:
     def _answer_list(self, table: Table) -> Answers:
         if table.final is not None:
             return table.final
+        if table.proofs is not None:
+            if table.status is Status.COMPLETE:
+                table.final = table.proofs
+            return list(table.proofs)
         certain = self.program.is_certain
         answers = [(term, 0 if certain(node) else node) for term, node in table.answers.values()]
         if table.status is Status.COMPLETE:
@@ -203,8 +231,9 @@ class Grounder:
 
     def _evaluate(self, table: Table):
         goal = table.goal
+        calls = Mode.CALL if table.proofs is None else Mode.PROOFS
         if (goal.functor, goal.arity) in CONTROL or (goal.functor, goal.arity) in BUILTINS:
-            for bindings, lits in (yield from self._solve_goal(goal)):
+            for bindings, lits in (yield from self._solve_goal(goal, calls)):
                 self._add_answer(table, substitute(goal, bindings), lits)
             return
         for clause in self.db.matching(goal):
@@ -212,7 +241,8 @@ class Grounder:
             bindings: Bindings = {}
             if not unify(head, goal, bindings):
                 continue
-            for solution, lits in (yield from self._solve_conj(_conjuncts(body), bindings)):
+            for solution, lits in (yield from self._solve_conj(_conjuncts(body), bindings,
+                                                               calls)):
                 answer = substitute(goal, solution)
                 if clause.kind is not Kind.RULE:
                     choice = self._choice(clause, answer, substitute(prob, solution),
@@ -225,7 +255,12 @@ class Grounder:
             lits = tuple(dict.fromkeys(lits))
             if any(-lit in lits for lit in lits):
                 return  # x and not x: this derivation holds in no world
+        if table.proofs is not None:
+            self._add_proof(table, answer, lits)
+            return
         key = answer if is_ground(answer) else variant_key(answer)
+        if table.scope is not None:
+            key = ("$answer", table.scope, key)
         node = self.program.atom_node(key)
         self.program.add_body(node, lits)
         if key not in table.answers:
@@ -235,6 +270,20 @@ class Grounder:
                 raise GroundingLimitError(
                     f"Grounding exceeded {self.limits.max_answers} answers "
                     f"(last in {table.goal.signature}: {answer})", table.location)
+
+    def _add_proof(self, table: Table, answer: Term_, lits: Literals) -> None:
+        """One more proof of a findall/3 goal, true when all its literals are."""
+        if len(lits) > 1:
+            literal = self.program.atom_node(("$and", lits))
+            self.program.add_body(literal, lits)
+        else:
+            literal = lits[0] if lits else 0
+        table.proofs.append((answer, literal))
+        self._proof_count += 1
+        if self._proof_count > self.limits.max_answers:
+            raise GroundingLimitError(
+                f"Grounding exceeded {self.limits.max_answers} proofs of findall/3 goals "
+                f"(last in {table.goal.signature}: {answer})", table.location)
 
     def _choice(self, clause: Clause, answer: Term_, prob: Term_, key_vars: Term,
                 location: Location | None) -> int:
@@ -281,12 +330,14 @@ class Grounder:
 
     # --- solving goals -----------------------------------------------------------------
 
-    def _solve_conj(self, goals: list[Term_], bindings: Bindings):
+    def _solve_conj(self, goals: list[Term_], bindings: Bindings, calls: Mode = Mode.CALL):
+        """Solutions of a conjunction, in SLD order; ``calls``: the mode of its calls
+        (``Mode.PROOFS`` to get one solution per proof)."""
         partials: list[Solution] = [(bindings, ())]
         for goal in goals:
             extended: list[Solution] = []
             for b, lits in partials:
-                for ext, more in (yield from self._solve_goal(substitute(goal, b))):
+                for ext, more in (yield from self._solve_goal(substitute(goal, b), calls)):
                     extended.append(({**b, **ext} if ext else b, lits + more))
             partials = extended
             if not partials:
@@ -307,34 +358,36 @@ class Grounder:
                 signature in BUILTINS and not goal.quoted):
             raise UnknownClause(f"No clauses found for '{goal.signature}'", goal.location)
 
-    def _solve_goal(self, goal: Term_):
+    def _solve_goal(self, goal: Term_, calls: Mode = Mode.CALL):
         """All solutions of one instantiated goal: (new bindings, literals) pairs."""
         goal = _callable(goal, None)
         signature = (goal.functor, goal.arity)
         if signature in CONTROL:
-            return (yield from self._solve_control(goal, signature))
+            return (yield from self._solve_control(goal, signature, calls))
         builtin = BUILTINS.get(signature)
         if builtin is not None and not goal.quoted:
             return [(ext, ()) for ext in builtin(goal.args, goal)]
         self.check_defined(goal)
-        answers = yield (goal, Mode.CALL, goal.location)
+        answers = yield (goal, calls, goal.location)
         return _match_answers(goal, answers)
 
-    def _solve_control(self, goal: Term, signature):
+    def _solve_control(self, goal: Term, signature, calls: Mode):
         name = signature[0]
         if name == "true":
             return [({}, ())]
         if name in ("fail", "false"):
             return []
         if name == ",":
-            return (yield from self._solve_conj(_conjuncts(goal), {}))
+            return (yield from self._solve_conj(_conjuncts(goal), {}, calls))
         if name == ";":
             left, right = goal.args
             if type(left) is Term and left.functor == "->" and left.arity == 2:
-                return (yield from self._if_then_else(*left.args, right, goal.location))
-            return (yield from self._solve_goal(left)) + (yield from self._solve_goal(right))
+                return (yield from self._if_then_else(*left.args, right, goal.location, calls))
+            return ((yield from self._solve_goal(left, calls))
+                    + (yield from self._solve_goal(right, calls)))
         if name == "->":
-            return (yield from self._if_then_else(*goal.args, Term("fail"), goal.location))
+            return (yield from self._if_then_else(*goal.args, Term("fail"), goal.location,
+                                                  calls))
         if name in ("\\+", "not"):
             return (yield from self._negation(goal.args[0], goal.location))
         if name == "forall":
@@ -370,19 +423,20 @@ class Grounder:
             self.program.add_body(node, (lit,))
         return node
 
-    def _if_then_else(self, cond: Term_, then: Term_, otherwise: Term_, location):
+    def _if_then_else(self, cond: Term_, then: Term_, otherwise: Term_, location,
+                      calls: Mode):
         """Prolog's commit on a deterministic condition; ``(C, T) ; (\\+ C, E)`` otherwise."""
         solutions = yield from self._solve_goal(cond)
         if not solutions:
-            return (yield from self._solve_goal(otherwise))
+            return (yield from self._solve_goal(otherwise, calls))
         if not solutions[0][1]:
-            return (yield from self._solve_conj([then], solutions[0][0]))
+            return (yield from self._solve_conj([then], solutions[0][0], calls))
         results = []
         for bindings, lits in solutions:
-            for b, more in (yield from self._solve_conj([then], bindings)):
+            for b, more in (yield from self._solve_conj([then], bindings, calls)):
                 results.append((b, lits + more))
         for b, lits in (yield from self._negation(cond, location)):
-            for b2, more in (yield from self._solve_conj([otherwise], b)):
+            for b2, more in (yield from self._solve_conj([otherwise], b, calls)):
                 results.append((b2, lits + more))
         return results
 
@@ -464,4 +518,4 @@ def _match_answers(goal: Term, answers: Answers) -> list[Solution]:
     return results
 
 
-__all__ = ["CONTROL", "Grounder"]
+__all__ = ["Grounder"]

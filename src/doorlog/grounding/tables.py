@@ -47,6 +47,12 @@ class Table:
     low: int = -1
     final: list[tuple[Term_, int]] | None = None
     """The answer list once the table is complete (it no longer changes)."""
+    proofs: list[tuple[Term_, int]] | None = None
+    """For a findall/3 goal: one (answer, literal) per proof, in SLD order, so an
+    answer with two proofs is there twice (as Prolog's findall/3 collects it)."""
+    scope: Term_ | None = None
+    """For a call whose answers are its own (see ``doorlog.grounding.sensitivity``),
+    its variant key, which keys its answers' nodes; None when they are shared."""
 
 
 class Mode(enum.Enum):
@@ -55,6 +61,13 @@ class Mode(enum.Enum):
     CALL = "call"
     NEGATION = "negation"
     AGGREGATE = "findall/3"
+    """The proofs of a findall/3 goal."""
+    PROOFS = "proofs"
+    """The proofs of a call within the proofs of a findall/3 goal."""
+
+
+PROOF_MODES = (Mode.AGGREGATE, Mode.PROOFS)
+"""The modes served by a table of proofs rather than of answers."""
 
 
 @dataclass(eq=False)

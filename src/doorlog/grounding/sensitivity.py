@@ -1,0 +1,88 @@
+"""Which calls answer differently from their instances: where tabling must not share.
+
+For pure Horn clauses the answers of a call ``p(t)`` are exactly the
+instances of the answers of ``p(X)`` that unify with ``p(t)``, each true in
+the same worlds, so a ground answer can be one node of the ground program
+whichever call found it.  Tests of instantiation break that: with
+``p(X) :- var(X), s.`` and ``p(a) :- t.`` the call ``p(X)`` has the answer
+``p(a)`` only when ``t`` holds, while the call ``p(a)`` is true when ``s`` or
+``t`` does.  SLD resolution - and so ProbLog - gives each call its own
+answers; the grounder does the same for the calls this module finds
+*sensitive*: a non-ground call of a predicate that, directly or through the
+predicates it calls, runs such a test (``var/1``, ``==/2``, ``\\+`` or
+findall/3 over a goal, a call of an unknown goal ...).  Every other call
+shares its answers' nodes.
+
+>>> from doorlog.loader import load_text
+>>> db = ClauseDB()
+>>> load_text(db, "p(X) :- var(X). q(X) :- p(X). r(X) :- s(X). s(a).", None, None)
+>>> sorted(name for name, _ in sensitive_predicates(db))
+['p', 'q']
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+from doorlog.grounding.builtins import BUILTINS, CONTROL, INSTANTIATION_TESTS
+from doorlog.grounding.clausedb import ClauseDB
+from doorlog.terms import Term, Term_, Var
+
+Key = tuple[str, int]
+UNKNOWN = object()
+"""What a call of a goal that is not known before grounding (``call(G)``) calls."""
+
+
+def sensitive_predicates(db: ClauseDB) -> set[Key]:
+    """The predicates of ``db`` whose calls may answer otherwise than their instances."""
+    sensitive: set[Key] = set()
+    callers: dict[Key, set[Key]] = {}
+    for clause in db.clauses:
+        head = clause.head.key
+        for called in called_predicates(clause.body):
+            if called is UNKNOWN or _tests_instantiation(called):
+                sensitive.add(head)
+            elif called in db:
+                callers.setdefault(called, set()).add(head)
+    stack = list(sensitive)
+    while stack:
+        for caller in callers.get(stack.pop(), ()):
+            if caller not in sensitive:
+                sensitive.add(caller)
+                stack.append(caller)
+    return sensitive
+
+
+def goal_is_sensitive(goal: Term_, predicates: set[Key]) -> bool:
+    """Whether a goal (a body, say) tests instantiation or calls a sensitive predicate."""
+    return any(called is UNKNOWN or _tests_instantiation(called) or called in predicates
+               for called in called_predicates(goal))
+
+
+def called_predicates(body: Term_) -> Iterator[Key | object]:
+    """The predicate keys a body calls (``UNKNOWN`` for a goal not known yet).
+
+    Conjunctions and disjunctions are looked through; ``call/N`` on a known
+    goal calls that goal's predicate with the extra arguments.
+    """
+    stack = [body]
+    while stack:
+        goal = stack.pop()
+        if type(goal) is Var:
+            yield UNKNOWN
+        elif type(goal) is not Term:
+            continue  # not callable: an error when it runs
+        elif goal.functor in (",", ";") and goal.arity == 2:
+            stack.extend(goal.args)
+        elif goal.functor == "call" and goal.args:
+            target = goal.args[0]
+            if type(target) is Term:
+                stack.append(Term(target.functor, target.args + goal.args[1:], target.quoted))
+            else:
+                yield UNKNOWN
+        else:
+            yield goal.key
+
+
+def _tests_instantiation(key: Key) -> bool:
+    return CONTROL.get(key, False) or (key in INSTANTIATION_TESTS and key in BUILTINS)
