@@ -9,8 +9,18 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from doorlog.errors import Location, ParseError, UnmatchedCharacter
+from doorlog.operators import INFIX, PREFIX
 from doorlog.parser import parse_program, parse_term
-from doorlog.terms import Number, String, Term, Var, format_term, list_items, make_list
+from doorlog.terms import (
+    Number,
+    String,
+    Term,
+    Var,
+    format_term,
+    list_items,
+    make_list,
+    reads_unquoted,
+)
 
 
 def one(text: str):
@@ -77,7 +87,20 @@ def test_needlessly_quoted_atom_is_marked():
     assert plain != quoted
     assert format_term(quoted) == "'plain'"
     assert parse_term("'plain'(x)").quoted
-    assert not parse_term("'[]'").quoted
+
+
+@pytest.mark.parametrize("name", ["<", "[]", "=..", "!", ";"])
+def test_quoted_symbol_and_solo_atoms_are_marked_too(name: str) -> None:
+    """As in ProbLog, ``cmp('<')`` is not ``cmp(<)`` and prints as written."""
+    quoted = parse_term(f"cmp('{name}')")
+    assert quoted != parse_term(f"cmp({name})") and quoted.args[0].quoted
+    assert format_term(quoted) == f"cmp('{name}')"
+
+
+@pytest.mark.parametrize("name", ["a b", "=-", "Abc", ".", "a.", "/*", ","])
+def test_atoms_that_need_quotes_are_not_marked(name: str) -> None:
+    term = parse_term(f"'{name}'")
+    assert not term.quoted and format_term(term) == f"'{name}'"
 
 
 def test_doubled_quote_is_an_error_as_in_problog():
@@ -248,7 +271,7 @@ def test_problog_annotations():
     head, body = rule.args
     assert head.functor == "::" and head.args[0].functor == "t"
     assert head.args[1].args[0] is body.args[0]
-    assert format_term(one("P::a(P).")) == "P :: a(P)"
+    assert format_term(one("P::a(P).")) == "P::a(P)"
 
 
 def test_rules_and_directives():
@@ -466,7 +489,7 @@ def test_unmatched_characters(text, char, where):
         ("a X.", "Expected an operator, found variable X", (1, 3)),
         ("a 1.", "Expected an operator, found number 1", (1, 3)),
         ("a. .", "Empty statement found", (1, 4)),
-        ("a :- b é.", "Unexpected character 'é'", (1, 8)),
+        ("a :- b €.", "Unexpected character '€'", (1, 8)),
         ("a :- `b`.", "Unexpected character '`'", (1, 6)),
         ("X.", "Expected a clause, found variable X", (1, 1)),
         ("1.", "Expected a clause, found number 1", (1, 1)),
@@ -668,20 +691,16 @@ def test_mutated_programs_only_raise_parse_errors(text):
 
 # --- property test: parse_term(format_term(t)) == t -----------------------------------
 
-# Operators format_term prints infix / prefix (terms._INFIX, terms._PREFIX).  '<' is left
-# out: format_term prints <(X, -1) as "X<-1", which ProbLog (and doorlog) read as '<-'.
-ROUND_TRIP_INFIX = [
-    ":-", "->", ";", ",", "::", "=", "\\=", "==", "\\==", "@<", "@>", "@=<", "@>=", "=..", "is",
-    "=:=", "=\\=", ">", "=<", ">=", "+", "-", "/\\", "\\/", "*", "/", "//", "mod", "rem", "<<",
-    ">>", "**", "^",
-]
-ROUND_TRIP_PREFIX = ["-", "\\+", "+", "\\"]
+# Every operator of the one table the reader and the printer share.
+ROUND_TRIP_INFIX = sorted(INFIX)
+ROUND_TRIP_PREFIX = sorted(PREFIX)
 
 atom_names = st.sampled_from(
-    ["a", "foo", "b_1", "aB", "[]", "{}", "!", "Front Door", "it's", "x\ny", "", "1a", "_x", "é"]
+    ["a", "foo", "b_1", "aB", "[]", "{}", "!", "Front Door", "it's", "x\ny", "", "1a", "_x", "é",
+     "λ", "<", "=..", "<=>", "=-", ".", "xor", "|", ","]
 )
 atoms = st.builds(
-    lambda name, quoted: Term(name, (), quoted and name in ("a", "foo", "b_1", "aB")),
+    lambda name, quoted: Term(name, (), quoted and reads_unquoted(name)),
     atom_names, st.booleans(),
 )
 numbers = st.one_of(
@@ -691,12 +710,13 @@ numbers = st.one_of(
 variables = st.sampled_from(["X", "Y", "_Z", "Abc_1"]).map(Var)
 strings = st.text(max_size=4).map(String)
 leaves = st.one_of(atoms, numbers, variables, strings)
-symbolic_atoms = st.sampled_from(["-", "+", "=..", "\\+", ";", "|", ":-"]).map(Term)
+symbolic_atoms = st.sampled_from(["-", "+", "=..", "\\+", ";", "|", ":-", "xor", "div", ":",
+                                  "?-", "not", "~"]).map(Term)
 
 
 def _is_operator_term(term) -> bool:
     return type(term) is Term and (
-        (len(term.args) == 2 and term.functor in ROUND_TRIP_INFIX + ["<"])
+        (len(term.args) == 2 and term.functor in ROUND_TRIP_INFIX)
         or (len(term.args) == 1 and term.functor in ROUND_TRIP_PREFIX)
     )
 

@@ -33,8 +33,16 @@ def format_results(results: dict[str, float]) -> str:
 
 
 def format_prolog(results: dict[str, float]) -> str:
-    """ProbLog's ``--format prolog``: full precision, in query order."""
-    return "".join(f"problog_result({name}, {p!r}).\n" for name, p in results.items())
+    """ProbLog's ``--format prolog``, in query order: 15 significant digits, so
+    float noise does not show (``0.9744``, not ``0.9743999999999999``)."""
+    return "".join(f"problog_result({name}, {prolog_float(p)}).\n"
+                   for name, p in results.items())
+
+
+def prolog_float(value: float) -> str:
+    """A float as Prolog writes it, to 15 significant digits: ``1.0``, ``0.18``, ``1e-05``."""
+    text = f"{value:.15g}"
+    return text if any(c in text for c in ".en") else text + ".0"
 
 
 def _query(args: argparse.Namespace) -> int:
@@ -106,6 +114,28 @@ def _progress_reporter(total: int):
     return report
 
 
+def non_negative_int(text: str) -> int:
+    """An argparse type: a whole number of at least 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be 0 or more, not {value}")
+    return value
+
+
+def non_negative_float(text: str) -> float:
+    """An argparse type: a finite number of at least 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not 0.0 <= value < float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a finite number of 0 or more, not {text}")
+    return value
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="doorlog", description="Probabilistic logic programming (ProbLog syntax).")
@@ -121,8 +151,8 @@ def _parser() -> argparse.ArgumentParser:
     learn.add_argument("examples", help="evidence file, examples separated by --- lines, "
                        "or a doors .csv (discretised; the model may be a theory name)")
     learn.add_argument("-o", "--output", help="write the learnt program here")
-    learn.add_argument("--max-iter", "-n", type=int, default=1000)
-    learn.add_argument("--min-improvement", "-d", type=float, default=1e-10,
+    learn.add_argument("--max-iter", "-n", type=non_negative_int, default=1000)
+    learn.add_argument("--min-improvement", "-d", type=non_negative_float, default=1e-10,
                        help="stop when the log-likelihood improves by less (default 1e-10)")
     learn.add_argument("--seed", "-s", type=int, default=0, help="seed for t(_) starts")
     learn.add_argument("--knowledge", "-k", choices=compilers(), default="bdd")

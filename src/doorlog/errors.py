@@ -41,6 +41,10 @@ class DoorlogError(Exception):
         return self.message
 
 
+class UsageError(DoorlogError, ValueError):
+    """A Python API or command-line argument that doorlog cannot take."""
+
+
 class ParseError(DoorlogError):
     """The text is not a well-formed program."""
 

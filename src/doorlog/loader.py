@@ -15,6 +15,8 @@ from doorlog.parser import parse_program
 from doorlog.terms import TRUE, Term, Term_, list_items
 
 LIBRARY = Path(__file__).resolve().parent / "library"
+NECKS = (":-", "<-")
+"""What separates a rule's head from its body: ProbLog also reads ``h <- b``."""
 
 
 def load_text(db: ClauseDB, text: str, file: str | None, folder: Path | None) -> None:
@@ -43,7 +45,7 @@ def load_clauses(db: ClauseDB, clauses: list[Term_], folder: Path | None) -> Non
             raise DoorlogError(f"Not a clause: {term}", getattr(term, "location", None))
         if term.functor == ":-" and term.arity == 1:
             _directive(db, term.args[0], folder, term.location)
-        elif term.functor == ":-" and term.arity == 2:
+        elif term.functor in NECKS and term.arity == 2:
             add_clause(db, term.args[0], term.args[1], term.location)
         else:
             add_clause(db, term, TRUE, term.location)

@@ -12,17 +12,25 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
-from doorlog.errors import DoorlogError, NonGroundQuery
+from doorlog.errors import (
+    CallModeError,
+    DoorlogError,
+    InvalidArgumentType,
+    NonGroundQuery,
+    UsageError,
+)
 from doorlog.grounding.clausedb import ClauseDB
 from doorlog.grounding.engine import Grounder
 from doorlog.grounding.tables import GroundingLimits
+from doorlog.grounding.unify import substitute
 from doorlog.inference import Observation, conditional_probabilities
 from doorlog.loader import load_file, load_text
 from doorlog.parser import parse_term
-from doorlog.terms import Term, Term_, Var, is_ground
+from doorlog.terms import Term, Term_, Var, is_ground, variables
 
 QueryLike = str | Term
 EVIDENCE_VALUES = {"true": True, "false": False}
+"""Evidence values as ProbLog writes them; the Python API also takes ``bool``."""
 
 
 class Program:
@@ -47,22 +55,24 @@ class Program:
 
     def query(
         self,
-        queries: Iterable[QueryLike] | None = None,
-        evidence: Mapping[QueryLike, bool] | None = None,
+        queries: QueryLike | Iterable[QueryLike] | None = None,
+        evidence: Mapping[QueryLike, bool] | Iterable[tuple[QueryLike, bool]] | None = None,
         knowledge: str = "bdd",
         limits: GroundingLimits | None = None,
     ) -> dict[str, float]:
         """P(query | evidence) for every ground answer of every query.
 
-        ``queries`` defaults to the program's ``query/1`` facts; ``evidence``
-        adds to its ``evidence/1,2`` facts.  Keys are atoms as ProbLog prints them.
+        ``queries`` (one query, or several; a string is one query) defaults to
+        the program's ``query/1`` facts; ``evidence`` (a mapping or (atom,
+        value) pairs; values ``True``/``False`` or ``"true"``/``"false"``) adds
+        to its ``evidence/1,2`` facts.  Keys are atoms as ProbLog prints them.
         """
         grounder = Grounder(self.db, limits)
         observed = self._program_evidence(grounder) + [
-            (_as_term(atom), bool(value)) for atom, value in (evidence or {}).items()]
+            (as_atom(atom), evidence_value(value)) for atom, value in _pairs(evidence)]
         observations = [_observe(grounder, atom, value) for atom, value in observed]
         terms = self._program_queries(grounder) if queries is None else [
-            _as_term(q) for q in queries]
+            as_atom(q) for q in _listed(queries)]
         answers = [_query_answers(grounder, term) for term in terms]
         grounder.program.check_groups()
         evidence_lits = [o.literal if o.value else -o.literal for o in observations if o.literal]
@@ -77,7 +87,22 @@ class Program:
     def _program_queries(self, grounder: Grounder) -> list[Term_]:
         if ("query", 1) not in self.db:
             return []
-        return [answer.args[0] for answer, _ in grounder.solve(Term("query", (Var("Q"),)))]
+        queries = [answer.args[0] for answer, _ in grounder.solve(Term("query", (Var("Q"),)))]
+        for query in queries:
+            if type(query) is Var:
+                raise CallModeError("A query must be a callable term, not a variable",
+                                    self._clause_location("query", query))
+            if type(query) is not Term:
+                raise InvalidArgumentType(f"A query must be a callable term, not {query}",
+                                          self._clause_location("query", query))
+        return queries
+
+    def _clause_location(self, name: str, *args: Term_):
+        """Where the first clause for ``name(args)`` is written (for messages)."""
+        for clause in self.db.matching(Term(name, args)):
+            if clause.head.args == args or type(clause.head.args[0]) is Var:
+                return clause.location
+        return None
 
     def _program_evidence(self, grounder: Grounder) -> list[tuple[Term_, bool]]:
         found = []
@@ -97,8 +122,47 @@ class Program:
         return found
 
 
-def _as_term(query: QueryLike) -> Term_:
-    return parse_term(query) if isinstance(query, str) else query
+def as_atom(query: object) -> Term:
+    """A query or evidence atom given to the Python API: a string or a term."""
+    term = parse_term(query) if isinstance(query, str) else query
+    if type(term) is not Term:
+        raise UsageError(f"A query or evidence atom must be a string or a callable "
+                         f"term, not {query!r}")
+    return term
+
+
+def evidence_value(value: object) -> bool:
+    """``True``/``False`` (numpy's too), or ProbLog's ``true``/``false`` as strings."""
+    if isinstance(value, bool) or getattr(getattr(value, "dtype", None), "kind", "") == "b":
+        return bool(value)
+    if isinstance(value, str) and value in EVIDENCE_VALUES:
+        return EVIDENCE_VALUES[value]
+    raise UsageError(f"An evidence value must be True or False (or 'true'/'false'), "
+                     f"not {value!r}")
+
+
+def _listed(queries: object) -> list[object]:
+    """One query (a string or a term) or an iterable of them."""
+    if isinstance(queries, str | Term):
+        return [queries]
+    if not isinstance(queries, Iterable):
+        raise UsageError(f"Queries must be a string, a term or a list of them, "
+                         f"not {queries!r}")
+    return list(queries)
+
+
+def _pairs(evidence: object) -> list[tuple[object, object]]:
+    """Evidence given as a mapping or as (atom, value) pairs."""
+    if evidence is None:
+        return []
+    if isinstance(evidence, Mapping):
+        return list(evidence.items())
+    if isinstance(evidence, Iterable) and not isinstance(evidence, str):
+        pairs = list(evidence)
+        if all(isinstance(p, tuple | list) and len(p) == 2 for p in pairs):
+            return [tuple(p) for p in pairs]
+    raise UsageError(f"Evidence must be a mapping of atoms to True/False or a list of "
+                     f"(atom, value) pairs, not {evidence!r}")
 
 
 def _observe(grounder: Grounder, atom: Term_, value: bool) -> Observation:
@@ -118,13 +182,23 @@ def _query_answers(grounder: Grounder, query: Term_) -> list[tuple[str, int]]:
             raise NonGroundQuery(
                 f"Query term still contains variables after grounding for query {answer}",
                 getattr(query, "location", None))
-        found.append((str(answer), lit))
+        found.append((answer_name(answer), lit))
     return found
 
 
 def _open_query_filter(query: Term_, answers: list[tuple[str, int]], dropped: set[int]):
-    """A ground query always gets an entry; an open one loses answers the evidence falsifies."""
+    """A ground query always gets an entry; an open one loses answers the evidence
+    falsifies (as ProbLog's evidence propagation drops them), unless that would
+    leave none: then they are listed, with probability 0, rather than the query."""
     if is_ground(query):
         return {str(query): answers[0][1] if answers else None}
     kept = {name: lit for name, lit in answers if not (lit and lit in dropped)}
-    return kept or {str(query): None}
+    return kept or dict(answers) or {answer_name(query): None}
+
+
+def answer_name(answer: Term_) -> str:
+    """An answer as printed: its variables (if any) named X1, X2, ... in order."""
+    if is_ground(answer):
+        return str(answer)
+    names = {var: Var(f"X{i}") for i, var in enumerate(variables(answer), start=1)}
+    return str(substitute(answer, names))

@@ -26,6 +26,7 @@ import re
 from collections.abc import Iterable, Iterator
 
 from doorlog.errors import Location
+from doorlog.operators import INFIX, PREFIX, is_symbol_operator, split_symbols
 
 
 class Var:
@@ -228,46 +229,65 @@ def subterms(term: Term_) -> Iterator[Term_]:
 
 # --- printing ----------------------------------------------------------------
 
-_PLAIN_ATOM = re.compile(r"[a-z][A-Za-z0-9_]*\Z")
+_PLAIN_ATOM = re.compile(r"[^\W\d_A-Z]\w*\Z")
 _SYMBOL_ATOM = re.compile(r"[+\-*/\\^<>=~:.?@#&$]+\Z")
+_SYMBOL_CHARS = frozenset("+-*/\\^<>=~:.?@#&$")
 _SOLO_ATOMS = {"[]", "!", ";", "{}"}
+_SPACED = {",": ", ", ";": "; ", "|": "|"}
+"""Infix operators printed with a fixed layout; the others by their spelling:
+letters get spaces (``a xor b``), symbols are glued (``a=b``) where that reads back."""
 
-# Operators printed infix: name -> (priority, left max, right max).
-_INFIX = {
-    ":-": (1200, 1199, 1199), "->": (1050, 1049, 1050), ";": (1100, 1099, 1100),
-    ",": (1000, 999, 1000), "::": (1000, 999, 999),
-    "=": (700, 699, 699), "\\=": (700, 699, 699), "==": (700, 699, 699),
-    "\\==": (700, 699, 699), "@<": (700, 699, 699), "@>": (700, 699, 699),
-    "@=<": (700, 699, 699), "@>=": (700, 699, 699), "=..": (700, 699, 699),
-    "is": (700, 699, 699), "=:=": (700, 699, 699), "=\\=": (700, 699, 699),
-    "<": (700, 699, 699), ">": (700, 699, 699), "=<": (700, 699, 699), ">=": (700, 699, 699),
-    "+": (500, 500, 499), "-": (500, 500, 499), "/\\": (500, 500, 499), "\\/": (500, 500, 499),
-    "*": (400, 400, 399), "/": (400, 400, 399), "//": (400, 400, 399), "mod": (400, 400, 399),
-    "rem": (400, 400, 399), "<<": (400, 400, 399), ">>": (400, 400, 399),
-    "**": (200, 199, 199), "^": (200, 199, 200),
-}
-_PREFIX = {"-": (200, 200), "\\+": (900, 900), "+": (200, 200), "\\": (200, 200)}
+
+def is_plain_name(name: str) -> bool:
+    """True if ``name`` is an atom without quotes: a letter that does not start a
+    variable (lower case, or a letter without case), then letters, digits, ``_``."""
+    return _PLAIN_ATOM.match(name) is not None and not name[0].isupper()
+
+
+def reads_unquoted(name: str) -> bool:
+    """True if ``name`` written without quotes reads back as that one atom.
+
+    Such an atom written in quotes (``'plain'``, ``'<'``, ``'[]'``) is, as in
+    ProbLog, a different atom for ``==`` and clause matching (``Term.quoted``).
+    """
+    if is_plain_name(name) or name in _SOLO_ATOMS:
+        return True
+    return (_SYMBOL_ATOM.match(name) is not None and split_symbols(name) == [name]
+            and ("." not in name or name == "=..") and "/*" not in name)
 
 
 def format_atom(name: str, quoted: bool = False) -> str:
-    """An atom as ProbLog writes it: quoted only where needed (or written so)."""
-    if not quoted and (
-        _PLAIN_ATOM.match(name) or _SYMBOL_ATOM.match(name) or name in _SOLO_ATOMS
-    ):
+    """An atom as ProbLog writes it: quoted where needed, or where it was written so."""
+    if not quoted and reads_unquoted(name):
         return name
     escaped = name.replace("\\", "\\\\").replace("'", "\\'").replace("\n", "\\n")
     return f"'{escaped}'"
 
 
+Piece = tuple[Term_, int] | str
+
+
+class _Glue(str):
+    """An operator's spelling, spaced from a neighbour it would otherwise fuse with."""
+
+
+class _PrefixGlue(_Glue):
+    """A prefix operator's spelling, also spaced from a ``(`` (``-(a)`` is functional)."""
+
+
 def format_term(term: Term_) -> str:
-    """A term as ProbLog prints it: ``f(a,b)``, ``[a, b]``, ``X-Y``, ``'it\\'s'``."""
+    """A term as ProbLog prints it: ``f(a,b)``, ``[a, b]``, ``X-Y``, ``a xor b``.
+
+    What it prints reads back as the same term (operators bracketed by
+    priority, ``- 1`` for minus applied to 1, quotes where the atom needs them).
+    """
     out: list[str] = []
-    # Work items: a term to print with the maximum priority its context allows,
-    # or a literal string.
-    stack: list[tuple[Term_, int] | str] = [(term, 1200)]
+    # Work items: a term to print under the maximum priority its context
+    # allows, or text.
+    stack: list[Piece] = [(term, 1200)]
     while stack:
         item = stack.pop()
-        if type(item) is str:
+        if isinstance(item, str):
             out.append(item)
             continue
         t, max_priority = item
@@ -277,31 +297,40 @@ def format_term(term: Term_) -> str:
             out.append(format_atom(t.functor, t.quoted))
         else:
             stack.extend(reversed(_format_compound(t, max_priority)))
-    return "".join(out)
+    return _join(out)
 
 
-def _format_compound(t: Term, max_priority: int) -> list[tuple[Term_, int] | str]:
+def _join(out: list[str]) -> str:
+    """Concatenate, spacing a symbolic operator from symbol characters beside it."""
+    parts = []
+    for i, piece in enumerate(out):
+        if isinstance(piece, _Glue):
+            before = parts[-1][-1:] if parts else ""
+            after = next((p[:1] for p in out[i + 1:] if p), "")
+            spaced_after = after in _SYMBOL_CHARS or (
+                after == "(" and type(piece) is _PrefixGlue)
+            piece = (" " if before and before in _SYMBOL_CHARS else "") + piece + (
+                " " if after and spaced_after else "")
+        parts.append(piece)
+    return "".join(parts)
+
+
+def _format_compound(t: Term, max_priority: int) -> list[Piece]:
     name, args = t.functor, t.args
     if name == "." and len(args) == 2:
         return _format_list(t)
-    if len(args) == 2 and name in _INFIX and not t.quoted:
-        priority, left, right = _INFIX[name]
-        if name == ",":
-            sep = ", "
-        elif name[0].isalpha() or name in (":-", "->", "::"):
-            sep = f" {name} "
-        else:  # keep symbol characters of the operator and its right operand apart
-            sep = name + " " if _starts_with_symbol(args[1]) else name
-        parts = [_operand(args[0], left), sep, _operand(args[1], right)]
+    if name == "{}" and len(args) == 1 and not t.quoted:
+        return ["{", (args[0], 1200), "}"]
+    if len(args) == 2 and name in INFIX and not t.quoted:
+        priority, left, right = INFIX[name]
+        parts = [_operand(args[0], left), _infix_spelling(name, args[1]),
+                 _operand(args[1], right)]
         return ["(", *parts, ")"] if priority > max_priority else parts
-    if len(args) == 1 and name in _PREFIX and not t.quoted:
-        priority, arg_max = _PREFIX[name]
-        arg = args[0]
-        plain = type(arg) is Var or (type(arg) is Term and _PLAIN_ATOM.match(arg.functor)
-                                     and (not arg.args or arg.functor not in _INFIX))
-        parts = [name if plain else name + " ", _operand(arg, arg_max)]
+    if len(args) == 1 and name in PREFIX and not t.quoted and not _is_operator_atom(args[0]):
+        priority, arg_max = PREFIX[name]
+        parts = [_prefix_spelling(name, args[0]), _operand(args[0], arg_max)]
         return ["(", *parts, ")"] if priority > max_priority else parts
-    parts: list[tuple[Term_, int] | str] = [format_atom(name, t.quoted) + "("]
+    parts: list[Piece] = [format_atom(name, t.quoted) + "("]
     for i, arg in enumerate(args):
         if i:
             parts.append(",")
@@ -310,28 +339,39 @@ def _format_compound(t: Term, max_priority: int) -> list[tuple[Term_, int] | str
     return parts
 
 
+def _infix_spelling(name: str, right: Term_) -> str:
+    if name in _SPACED:
+        return _SPACED[name]
+    if not is_symbol_operator(name) or name in (":-", "-->", "<-", "->", "*->", ":="):
+        return f" {name} "
+    return _Glue(name)
+
+
+def _prefix_spelling(name: str, arg: Term_) -> str:
+    """``-a``, ``\\+a``, but ``- 1`` (``-1`` is a number) and ``not a``."""
+    if name[0].isalpha():
+        return name + " "
+    if type(arg) is Number or (type(arg) is Term and not arg.args and not arg.quoted
+                               and arg.functor in ("[]", "{}")):
+        return name + " "
+    return _PrefixGlue(name)
+
+
 def _is_operator_atom(term: Term_) -> bool:
     return type(term) is Term and not term.args and not term.quoted and (
-        term.functor in _INFIX or term.functor in _PREFIX or term.functor in (",", "|"))
+        term.functor in INFIX or term.functor in PREFIX or term.functor in (",", "|"))
 
 
-def _operand(term: Term_, max_priority: int) -> tuple[Term_, int] | str:
+def _operand(term: Term_, max_priority: int) -> Piece:
     """An operator's argument; an operator atom there is bracketed: ``(-)=a``."""
     if _is_operator_atom(term):
         return "(" + format_atom(term.functor) + ")"
     return (term, max_priority)
 
 
-def _starts_with_symbol(term: Term_) -> bool:
-    if type(term) is Number:
-        return term.value < 0 or str(term.value).startswith("-")
-    return (type(term) is Term and len(term.args) == 1 and term.functor in _PREFIX
-            and not term.quoted)
-
-
-def _format_list(t: Term) -> list[tuple[Term_, int] | str]:
+def _format_list(t: Term) -> list[Piece]:
     items, tail = list_items(t)
-    parts: list[tuple[Term_, int] | str] = ["["]
+    parts: list[Piece] = ["["]
     for i, item in enumerate(items):
         if i:
             parts.append(", ")

@@ -72,9 +72,8 @@ class Grounder:
 
     def solve(self, goal: Term) -> Answers:
         """Every answer to ``goal`` with its literal in ``self.program``."""
-        if type(goal) is Var:
-            raise CallModeError("Cannot solve an unbound goal")
-        table = self._table(goal, getattr(goal, "location", None))
+        goal = _callable(goal, getattr(goal, "location", None))
+        table = self._table(goal, goal.location)
         if table.status is not Status.COMPLETE:
             self._run(table)
         return self._answer_list(table)
@@ -116,6 +115,11 @@ class Grounder:
             except StopIteration:
                 reply = self._finish(frame, stack, tarjan)
                 continue
+            except RecursionError:
+                raise GroundingLimitError(
+                    f"A clause body of {frame.table.goal.signature} nests control "
+                    "constructs (if-then-else, bracketed disjunctions) too deeply",
+                    frame.table.location) from None
             goal, mode, site = request
             reply = self._serve(goal, mode, site, frame, stack, tarjan)
             if reply is _PUSHED:
@@ -380,11 +384,7 @@ class Grounder:
         if name == ",":
             return (yield from self._solve_conj(_conjuncts(goal), {}, calls))
         if name == ";":
-            left, right = goal.args
-            if type(left) is Term and left.functor == "->" and left.arity == 2:
-                return (yield from self._if_then_else(*left.args, right, goal.location, calls))
-            return ((yield from self._solve_goal(left, calls))
-                    + (yield from self._solve_goal(right, calls)))
+            return (yield from self._disjunction_solutions(goal, calls))
         if name == "->":
             return (yield from self._if_then_else(*goal.args, Term("fail"), goal.location,
                                                   calls))
@@ -395,6 +395,20 @@ class Grounder:
             check = Term(",", (cond, Term("\\+", (action,), location=goal.location)))
             return (yield from self._negation(check, goal.location))
         return (yield from self._findall(*goal.args, location=goal.location))
+
+    def _disjunction_solutions(self, goal: Term, calls: Mode):
+        """The solutions of each branch of ``a ; b ; ...`` in turn (a loop, not
+        recursion: a body may have thousands of branches)."""
+        results = []
+        while True:
+            left, right = goal.args
+            if type(left) is Term and left.functor == "->" and left.arity == 2:
+                return results + (yield from self._if_then_else(*left.args, right,
+                                                                goal.location, calls))
+            results += yield from self._solve_goal(left, calls)
+            if not (type(right) is Term and right.functor == ";" and right.arity == 2):
+                return results + (yield from self._solve_goal(right, calls))
+            goal = right
 
     def _sub_answers(self, goal: Term_, location: Location | None, mode: Mode):
         """The answers of a goal evaluated as a table of its own (for \\+ and findall)."""

@@ -21,6 +21,7 @@ less than ``min_improvement``.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
@@ -28,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from doorlog.errors import DoorlogError, InconsistentEvidenceError
+from doorlog.errors import DoorlogError, InconsistentEvidenceError, UsageError
 from doorlog.grounding.engine import Grounder
 from doorlog.inference import CERTAIN
 from doorlog.lfi.examples import Example, examples_from_mappings, read_examples
@@ -78,6 +79,11 @@ def learn(program: Program | str | Path, examples: Iterable[Example | Mapping] |
     ``prefer`` is a variable order that suited a similar program (see
     :func:`doorlog.inference.compile_part`), tried first.
     """
+    if isinstance(max_iter, bool) or not isinstance(max_iter, int) or max_iter < 0:
+        raise UsageError(f"max_iter must be a whole number of 0 or more, not {max_iter!r}")
+    if not 0.0 <= min_improvement < math.inf:
+        raise UsageError(f"min_improvement must be a finite number of 0 or more, "
+                         f"not {min_improvement!r}")
     if not isinstance(program, Program):
         program = Program.from_file(program)
     examples = _as_examples(examples)

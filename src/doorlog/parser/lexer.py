@@ -10,9 +10,8 @@ Two ProbLog conventions shape the tokens:
 
 - A clause ends at ``.`` followed by layout, ``%`` or the end of the text.
 - A run of symbol characters that is not itself a known operator but is a
-  known operator glued to prefix operators is split, so ``X=-1`` and
-  ``a:-\\+b`` read as ProbLog reads them (its tokenizer only knows fixed
-  operators).  Other runs (``<=>``, ``+++``) stay whole atoms, as in ISO.
+  known operator glued to prefix operators is split (``X=-1``, see
+  ``doorlog.operators.split_symbols``).
 
 Errors do not stop the scan at once: the bad spot becomes an ``ERROR`` token
 carrying the exception, so the reader reports faults in text order, as
@@ -24,7 +23,7 @@ from __future__ import annotations
 import re
 
 from doorlog.errors import Location, ParseError, UnmatchedCharacter
-from doorlog.parser.operators import INFIX, PREFIX, is_symbol_operator
+from doorlog.operators import KNOWN_SYMBOLS, split_symbols
 
 # Token kinds.
 NAME = 0  # unquoted atom: letters, symbol run or solo character
@@ -70,8 +69,9 @@ _SHAPES: list[tuple[str, str]] = [
     ("based_int", r"0(?:x[0-9a-fA-F]+|o[0-7]+|b[01]+)"),
     ("float", r"\d+\.\d+(?:[eE][+-]?\d+)?|\d+[eE][+-]?\d+|\.\d+(?:[eE][+-]?\d+)?"),
     ("int", r"\d+"),
-    ("var", r"[_A-Z][A-Za-z0-9_]*"),
-    ("name", r"[a-z][A-Za-z0-9_]*"),
+    ("var", r"[_A-Z]\w*"),
+    ("name", r"[a-z]\w*"),
+    ("word", r"[^\W\d_]\w*"),  # starting with a letter beyond ASCII: by its case
     ("quoted", rf"'(?:[^'\\]|{_ESCAPE})*'"),
     ("string", rf'"(?:[^"\\]|{_ESCAPE})*"'),
     ("open_quote", r"['\"]"),
@@ -83,15 +83,12 @@ _SHAPES: list[tuple[str, str]] = [
 
 _SCAN = re.compile("|".join(f"(?P<{name}>{shape})" for name, shape in _SHAPES), re.DOTALL)
 
-_KNOWN_SYMBOLS = frozenset(n for n in (*INFIX, *PREFIX) if is_symbol_operator(n))
-_GLUED_PREFIXES = frozenset(n for n in PREFIX if is_symbol_operator(n))
 
 _ESCAPES = {
     "n": "\n", "t": "\t", "r": "\r", "a": "\a", "b": "\b", "f": "\f", "v": "\v",
     "0": "\0", "e": "\x1b", "s": " ", "\\": "\\", "'": "'", '"': '"', "`": "`", "\n": "",
 }
 _ESCAPE_RE = re.compile(_ESCAPE.replace("(?:", "(", 1), re.DOTALL)
-_PLAIN_NAME = re.compile(r"[a-z][A-Za-z0-9_]*\Z")
 
 
 def location_of(text: str, offset: int, file: str | None = None) -> Location:
@@ -182,6 +179,8 @@ class _Scanner:
                 self.add(NAME, match.group(), start, end)
             elif kind == "var":
                 self.add(VAR, match.group(), start, end)
+            elif kind == "word":
+                self.add(VAR if text[start].isupper() else NAME, match.group(), start, end)
             elif kind == "int" and end - start < 4000:
                 self.add(NUM, int(match.group()), start, end)
             elif kind == "punct":
@@ -236,47 +235,18 @@ class _Scanner:
     def symbol(self, run: str, start: int, end: int) -> None:
         """A run of symbol characters: maybe a clause end, maybe several operators."""
         text = self.text
-        ends_clause = run[-1] == "." and (run == "." or run not in _KNOWN_SYMBOLS) and (
+        ends_clause = run[-1] == "." and (run == "." or run not in KNOWN_SYMBOLS) and (
             end == len(text) or text[end].isspace() or text[end] == "%"
             or text.startswith("/*", end)
         )
         if ends_clause:
             run = run[:-1]
         pos = start
-        for piece in _split_symbols(run):
+        for piece in split_symbols(run):
             self.add(NAME, piece, pos, pos + len(piece))
             pos += len(piece)
         if ends_clause:
             self.add(END, ".", pos, pos + 1)
-
-
-def _split_symbols(run: str) -> list[str]:
-    """Split ``=-`` into ``=`` ``-`` (a known operator, then glued prefix operators)."""
-    if not run:
-        return []
-    if run in _KNOWN_SYMBOLS:
-        return [run]
-    for cut in range(len(run) - 1, 0, -1):
-        head = run[:cut]
-        if head in _KNOWN_SYMBOLS:
-            rest = _split_prefixes(run[cut:])
-            if rest is not None:
-                return [head, *rest]
-    return [run]
-
-
-def _split_prefixes(run: str) -> list[str] | None:
-    """``run`` as a sequence of prefix operators (longest first), or None."""
-    pieces = []
-    while run:
-        for size in (2, 1):
-            if run[:size] in _GLUED_PREFIXES:
-                pieces.append(run[:size])
-                run = run[size:]
-                break
-        else:
-            return None
-    return pieces
 
 
 def _mark_functional(tokens: list[Token], text: str) -> None:
@@ -294,6 +264,3 @@ def tokenize(text: str, file: str | None = None) -> list[Token]:
     return tokens
 
 
-def is_plain_name(name: str) -> bool:
-    """True if ``name`` needs no quotes as an atom (so quoting it was a choice)."""
-    return _PLAIN_NAME.match(name) is not None

@@ -15,18 +15,19 @@ Reading rules worth knowing:
   ``X = (+)``, ``- = x``) is an atom; so is an infix operator in operand
   position (``maplist(=, L1, L2)``).
 - Quoted atoms are never operators (as in ProbLog).
-- Argument and list-element positions accept any priority except that ``,``
-  (and ``|`` in lists) separates: ``f(a :- b)`` reads, as in SWI-Prolog.
+- Arguments are terms of priority 999 at most, as in ISO Prolog and ProbLog:
+  ``f(a :- b)`` and ``f(:- b)`` are errors, ``f((a :- b))`` reads.  List
+  elements may have any priority (``[a :- b]``), as ProbLog and SWI-Prolog
+  read them.
 - Infix terms are located at their operator, as ProbLog locates them.
 """
 
 from __future__ import annotations
 
 from doorlog.errors import Location, ParseError, UnmatchedCharacter
+from doorlog.operators import INFIX, PREFIX
 from doorlog.parser.lexer import END, ERROR, NAME, NUM, PUNCT, QNAME, STR, VAR, Token, make_error
-from doorlog.parser.lexer import is_plain_name as _is_plain_name
-from doorlog.parser.operators import INFIX, PREFIX
-from doorlog.terms import Number, String, Term, Term_, Var
+from doorlog.terms import Number, String, Term, Term_, Var, reads_unquoted
 
 # Frame kinds.
 CLAUSE = 0
@@ -34,6 +35,9 @@ PAREN = 1
 ARGS = 2
 LIST = 3
 CURLY = 4
+
+ARGUMENT_PRIORITY = 999
+"""The highest priority of an argument or list element without brackets."""
 
 _CLOSER = {"(": ")", "[": "]", "{": "}"}
 _CLOSES = {")": PAREN, "]": LIST, "}": CURLY}
@@ -192,7 +196,7 @@ class _ReadState:
 
     def atom(self, token: Token, name: str | None = None) -> Term:
         name = token.value if name is None else name
-        quoted = token.kind == QNAME and _is_plain_name(name)
+        quoted = token.kind == QNAME and reads_unquoted(name)
         return Term(name, (), quoted, self.reader.location(token))
 
     def name_operand(self, token: Token) -> None:
@@ -291,9 +295,14 @@ class _ReadState:
     def reduce_all(self, frame: _Frame) -> Term_:
         while frame.ops:
             self.reduce(frame)
-        term = frame.operands.pop()[0]
+        term, priority = frame.operands.pop()
         if frame.operands:
             raise self.reader.error("Internal parser error: operands left over", frame.opener)
+        if priority > ARGUMENT_PRIORITY and frame.kind == ARGS:
+            raise self.reader.error(
+                f"Operator priority clash: '{_functor(term)}' (priority {priority}) as an "
+                f"argument, which takes at most {ARGUMENT_PRIORITY}; write it in brackets",
+                frame.opener)
         return term
 
     def separate(self, frame: _Frame, token: Token) -> None:
@@ -325,7 +334,7 @@ class _ReadState:
         if kind == ARGS:
             frame.items.append(last)
             opener = frame.opener
-            quoted = opener.kind == QNAME and _is_plain_name(opener.value)
+            quoted = opener.kind == QNAME and reads_unquoted(opener.value)
             return Term(opener.value, tuple(frame.items), quoted, location)
         if frame.in_tail:
             result = last

@@ -1,5 +1,8 @@
 """The operator table: Prolog's standard operators plus ProbLog's own.
 
+One table for reading and for printing (``doorlog.parser`` and
+``doorlog.terms``), so that what is printed reads back as the same term.
+
 Priorities follow ProbLog 2's parser (``problog/parser.py``) where ProbLog
 defines the operator, and ISO/SWI-Prolog otherwise.  Notably ``::`` (the
 probability annotation) and ``~`` (distributional annotation) are 1000 xfx,
@@ -74,9 +77,45 @@ INFIX: dict[str, Infix] = _infix_table()
 PREFIX: dict[str, Prefix] = _prefix_table()
 """Prefix operators by name."""
 
-MAX_PRIORITY = 1200
-
-
 def is_symbol_operator(name: str) -> bool:
     """True for operators spelled with symbol characters (the lexer splits on these)."""
     return (name in INFIX or name in PREFIX) and not name[0].isalpha()
+
+
+KNOWN_SYMBOLS = frozenset(n for n in (*INFIX, *PREFIX) if is_symbol_operator(n))
+_GLUED_PREFIXES = frozenset(n for n in PREFIX if is_symbol_operator(n))
+
+
+def split_symbols(run: str) -> list[str]:
+    """How a run of symbol characters reads: ``=-`` is ``=`` then ``-``.
+
+    A run that is not itself an operator but is an operator followed by
+    prefix operators is split, as ProbLog's tokenizer (which knows fixed
+    operators only) reads ``X=-1`` and ``a:-\\+b``; other runs (``<=>``,
+    ``+++``) stay whole atoms, as in ISO Prolog.
+    """
+    if not run:
+        return []
+    if run in KNOWN_SYMBOLS:
+        return [run]
+    for cut in range(len(run) - 1, 0, -1):
+        head = run[:cut]
+        if head in KNOWN_SYMBOLS:
+            rest = _split_prefixes(run[cut:])
+            if rest is not None:
+                return [head, *rest]
+    return [run]
+
+
+def _split_prefixes(run: str) -> list[str] | None:
+    """``run`` as a sequence of prefix operators (longest first), or None."""
+    pieces = []
+    while run:
+        for size in (2, 1):
+            if run[:size] in _GLUED_PREFIXES:
+                pieces.append(run[:size])
+                run = run[size:]
+                break
+        else:
+            return None
+    return pieces
