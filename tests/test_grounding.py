@@ -29,9 +29,22 @@ def test_only_the_relevant_part_is_grounded():
 
 
 def test_duplicate_derivations_share_one_node_with_one_body():
-    g = grounder("0.3::a. p :- a. p :- a.")
+    g = grounder("0.3::a. 0.4::b. p :- a, b. p :- a, b.")
     (_, lit), = g.solve(parse_term("p"))
     assert len(g.program.bodies[lit]) == 1
+
+
+def test_a_final_answer_of_one_literal_is_that_literal():
+    g = grounder("0.3::a. p :- a. q :- p.")
+    (_, a), = g.solve(parse_term("a"))
+    assert [lit for _, lit in g.solve(parse_term("q"))] == [a] and a in g.program.choices
+
+
+def test_open_calls_of_instantiation_tests_keep_their_own_answers():
+    g = grounder("0.5::s. 0.5::t. p(X) :- var(X), s, X = a. p(a) :- t.")
+    (_, open_lit), = g.solve(parse_term("p(X)"))
+    (_, ground_lit), = g.solve(parse_term("p(a)"))
+    assert open_lit != ground_lit and ground_lit in g.program.choices
 
 
 def test_findall_answers_with_one_literal_stand_or_fall_together():

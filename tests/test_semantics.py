@@ -38,6 +38,13 @@ CASES = {
     "the same inside a list": (MARK_LIST, {"q": 0.1 * 0.8}),
     "one probabilistic binding": (
         MARK.replace("0.8::t.", "t."), {"q": 0.1}),
+    # An open query: the answer p(unknown, B) of the first clause is not its
+    # instance p(unknown, unknown) of the second to fill/2, which tests with ==/2.
+    "an open call into a pure predicate from one that tests instantiation": (
+        "0.1::p1. 0.8::p2. p(A, B) :- p1, A = unknown. p(A, B) :- p2, B = unknown. "
+        "fill(A, B) :- A == unknown, B == unknown. fill(A, B) :- p(A, B), fill(A, B). "
+        "query(fill(_, _)).",
+        {"fill(unknown,unknown)": 0.1 * 0.8}),
     # The call p(X) finds p(a) through both clauses (s or t); the call p(a)
     # fails var(a), so only t proves it.
     "a ground call and an open call of an instantiation test": (

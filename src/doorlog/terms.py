@@ -113,8 +113,14 @@ class Term:
         self.args = args
         self.quoted = quoted
         self.location = location
-        self.ground = all(type(a) is not Var and (type(a) is not Term or a.ground) for a in args)
-        self._hash = hash((functor, quoted, len(args), *(hash(a) for a in args)))
+        ground = True
+        for arg in args:
+            kind = type(arg)
+            if kind is Var or (kind is Term and not arg.ground):
+                ground = False
+                break
+        self.ground = ground
+        self._hash = hash((functor, quoted, args))  # the arguments' hashes are cached
 
     @property
     def arity(self) -> int:
@@ -298,6 +304,12 @@ def format_term(term: Term_) -> str:
         else:
             stack.extend(reversed(_format_compound(t, max_priority)))
     return _join(out)
+
+
+def format_brief(term: Term_, limit: int = 60) -> str:
+    """A term as printed, cut to ``limit`` characters with ``...`` (for messages)."""
+    text = format_term(term)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
 def _join(out: list[str]) -> str:

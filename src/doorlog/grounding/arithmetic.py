@@ -162,6 +162,8 @@ def evaluate(expr: Term_, location: Location | None = None) -> Value:
     ``ArithmeticError``, and so does a failed operation (``1 / 0``).
     Arguments are evaluated left to right, after checking the functor.
     """
+    if type(expr) is Number:
+        return expr.value
     values: list[Value] = []
     # (term, False) evaluates a subterm; (term, True) applies its functor to the
     # values of its arguments, which are then on top of ``values``.
@@ -204,25 +206,26 @@ def _function(term: Term, location: Location | None) -> Callable[..., Value]:
 
 def _apply(term: Term, args: list[Value], location: Location | None) -> Value:
     """Apply one functor, translating Python's exceptions into doorlog errors."""
-    key = (term.functor, len(term.args))
-    name = f"{term.functor}/{len(args)}"
-    if key in _INTEGER_FUNCTIONS and not all(type(a) is int for a in args):
-        raise ArithmeticError(
-            f"Integer expected in {name}: {format_term(term)}", location
-        )
+    key = (term.functor, len(args))
+    function = _FUNCTIONS.get(key)
+    if function is None:
+        function = _function(term, location)
+        if not all(type(a) is int for a in args):
+            raise ArithmeticError(
+                f"Integer expected in {term.functor}/{len(args)}: {format_term(term)}",
+                location)
     try:
-        result = _function(term, location)(*args)
+        return function(*args)
     except ZeroDivisionError:
         raise ArithmeticError("Division by zero", location) from None
     except OverflowError as error:
         raise ArithmeticError(
-            f"Arithmetic overflow in {name} ({error})", location
+            f"Arithmetic overflow in {term.functor}/{len(args)} ({error})", location
         ) from None
     except (ValueError, TypeError) as error:
         raise ArithmeticError(
-            f"Undefined arithmetic result for {name} ({error})", location
+            f"Undefined arithmetic result for {term.functor}/{len(args)} ({error})", location
         ) from None
-    return result
 
 
 # --- the builtins is/2 and =:= =\\= < > =< >= -------------------------------------------
@@ -247,6 +250,8 @@ _COMPARISONS: dict[str, Callable[[Value, Value], bool]] = {
 
 def _require_ground(args: tuple[Term_, ...], goal: Term, expected: str) -> None:
     """ProbLog's mode check for these builtins: the expression side(s) must be ground."""
+    if is_ground(args[1]) and (expected[0] == "a" or is_ground(args[0])):
+        return
     if not all(is_ground(a) for a, mode in zip(args, expected.split(", "), strict=True)
                if mode == "ground"):
         raise CallModeError(

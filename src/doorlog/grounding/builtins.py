@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator
 
-from doorlog.errors import CallModeError, InvalidArgumentType
+from doorlog.errors import CallModeError, InvalidArgumentType, Location
 from doorlog.grounding import arithmetic
 from doorlog.grounding.order import compare_terms, sort_terms
 from doorlog.grounding.unify import Bindings, rename, unify
@@ -45,7 +45,7 @@ findall/3 goal with unbound variables answers otherwise than its instances."""
 INSTANTIATION_TESTS: set[tuple[str, int]] = set()
 """The builtins whose success depends on how instantiated their arguments are,
 not only on what they unify with (``var/1``, ``==/2``, ``\\=/2``, the standard
-order): see :mod:`doorlog.grounding.sensitivity`."""
+order): see :mod:`doorlog.grounding.analysis`."""
 
 
 def builtin(name: str, arity: int,
@@ -141,6 +141,32 @@ def unified(*pairs: tuple[Term_, Term_]) -> Iterator[Bindings]:
 def _succeed_if(condition: bool) -> Iterator[Bindings]:
     if condition:
         yield {}
+
+
+# --- goals in call position ------------------------------------------------------
+
+
+def callable_goal(goal: Term_, location: Location | None) -> Term:
+    """The goal to run for a term in call position (``call/N`` unwrapped)."""
+    while True:
+        if type(goal) is Var:
+            raise CallModeError("Cannot call an unbound goal", location)
+        if type(goal) is not Term:
+            raise InvalidArgumentType(f"Cannot call a non-callable term: {goal}", location)
+        if goal.functor != "call" or not goal.args:
+            return goal
+        goal = _add_args(goal)
+
+
+def _add_args(goal: Term) -> Term:
+    """``call(G, A1, ...)`` as the goal G with the extra arguments appended."""
+    target, extra = goal.args[0], goal.args[1:]
+    if type(target) is Var:
+        raise CallModeError("call/N with an unbound goal", goal.location)
+    if type(target) is Number or type(target) is not Term:
+        raise InvalidArgumentType(f"call/N on a non-callable term: {target}", goal.location)
+    return Term(target.functor, target.args + extra, target.quoted,
+                target.location or goal.location)
 
 
 # --- unification and comparison -----------------------------------------------------

@@ -53,13 +53,30 @@ class Clause:
     location: Location | None = None
     source: Term_ = TRUE
     """The whole source clause; its variables identify a ground instance's choice."""
-    template: Term = field(init=False)
-    """Head, body, probability and the source's variables in one term, renamed at once."""
+    goals: tuple[Term_, ...] = field(init=False)
+    """The body's conjuncts, split once."""
+    key: Term = field(init=False)
+    """``'$'(X, ...)`` of the source's variables: bound, it names a ground instance."""
 
     def __post_init__(self) -> None:
         prob = self.probability if self.probability is not None else TRUE
-        key_vars = variables(Term("$", (self.source, self.head, self.body, prob)))
-        self.template = Term("$clause", (self.head, self.body, prob, Term("$", tuple(key_vars))))
+        self.key = Term("$", tuple(variables(Term("$", (self.source, self.head, self.body,
+                                                           prob)))))
+        self.goals = tuple(conjuncts(self.body))
+
+
+def conjuncts(body: Term_) -> list[Term_]:
+    """The goals of a conjunction ``a, (b, c)``, left to right (``true`` left out)."""
+    goals = []
+    stack = [body]
+    while stack:
+        goal = stack.pop()
+        if type(goal) is Term and goal.functor == "," and goal.arity == 2:
+            stack.append(goal.args[1])
+            stack.append(goal.args[0])
+        elif goal != TRUE:
+            goals.append(goal)
+    return goals
 
 
 def is_learnable(probability: Term_ | None) -> bool:

@@ -19,27 +19,31 @@ a findall/3 over one is an indirect cycle (its answer list would not be final).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 from doorlog.errors import (
     CallModeError,
     GroundingLimitError,
     IndirectCallCycleError,
-    InvalidArgumentType,
     InvalidValue,
     Location,
     NegativeCycle,
     NonGroundProbabilisticClause,
     UnknownClause,
 )
+from doorlog.grounding.analysis import (
+    deterministic_predicates,
+    goal_is_sensitive,
+    sensitive_predicates,
+)
 from doorlog.grounding.arithmetic import evaluate
-from doorlog.grounding.builtins import BUILTINS, CONTROL
-from doorlog.grounding.clausedb import Clause, ClauseDB, Kind, is_learnable
+from doorlog.grounding.builtins import BUILTINS, CONTROL, callable_goal
+from doorlog.grounding.clausedb import Clause, ClauseDB, Kind, conjuncts, is_learnable
 from doorlog.grounding.ground_program import GroundProgram
-from doorlog.grounding.sensitivity import goal_is_sensitive, sensitive_predicates
+from doorlog.grounding.sld import Fallback, Solver
 from doorlog.grounding.tables import PROOF_MODES, Frame, GroundingLimits, Mode, Status, Table
 from doorlog.grounding.unify import Bindings, rename, substitute, unify, variant_key
-from doorlog.terms import NIL, Number, Term, Term_, Var, is_ground, list_items, make_list
+from doorlog.terms import NIL, Term, Term_, Var, format_brief, is_ground, list_items, make_list
 
 Literals = tuple[int, ...]
 Solution = tuple[Bindings, Literals]
@@ -47,6 +51,7 @@ Answers = list[tuple[Term_, int]]
 """A table's answers: (instance of the call, literal; 0 when certainly true)."""
 
 _PUSHED = object()
+_RAISE = "; if it does end, raise the limit (GroundingLimits({}=...), doorlog query --{})"
 
 
 class Grounder:
@@ -61,6 +66,9 @@ class Grounder:
         self.program = GroundProgram()
         self._tables: dict[Term_, Table] = {}
         self._sensitive: set[tuple[str, int]] | None = None
+        self._deterministic: set[tuple[str, int]] | None = None
+        """Predicates whose calls the SLD solver answers (see ``doorlog.grounding.sld``)."""
+        self._solver = Solver(db, self.limits)
         self._choices: dict[object, int] = {}
         self._groups: dict[object, int] = {}
         self._answer_count = 0
@@ -72,7 +80,7 @@ class Grounder:
 
     def solve(self, goal: Term) -> Answers:
         """Every answer to ``goal`` with its literal in ``self.program``."""
-        goal = _callable(goal, getattr(goal, "location", None))
+        goal = callable_goal(goal, getattr(goal, "location", None))
         table = self._table(goal, goal.location)
         if table.status is not Status.COMPLETE:
             self._run(table)
@@ -80,28 +88,41 @@ class Grounder:
 
     # --- the trampoline ------------------------------------------------------------
 
-    def _table(self, goal: Term, location: Location | None, proofs: bool = False) -> Table:
-        """The table of a call; with ``proofs`` the one listing the call's every proof."""
+    def _table(self, goal: Term, location: Location | None, proofs: bool = False,
+               caller: Table | None = None) -> Table:
+        """The table of a call; with ``proofs`` the one listing the call's every proof.
+
+        A non-ground call whose answers must be its own (see ``_answer_scope``)
+        has a table apart from the same call's where answers share nodes.
+        """
         key = variant_key(goal)
         if proofs:
             key = ("$proofs", key)
+        scoped = not goal.ground and (
+            (caller is not None and caller.scope is not None) or self._tests_instantiation(goal))
+        if scoped:
+            key = ("$scoped", key)
         table = self._tables.get(key)
         if table is None:
             table = self._tables[key] = Table(
-                rename(goal, {}), location, scope=self._answer_scope(goal, key),
+                rename(goal, {}), location, scope=key if scoped else None,
                 proofs=[] if proofs else None)
         return table
 
-    def _answer_scope(self, goal: Term, key: Term_) -> Term_ | None:
-        """The key of the call if its answers must not share nodes with other calls'."""
-        if goal.ground:
-            return None
+    def _tests_instantiation(self, goal: Term) -> bool:
+        """Whether the call's answers depend on how instantiated it is (var/1, ==/2 ...).
+
+        Such a call keeps its own answers, and so do the non-ground calls it
+        makes, all the way down: a caller that tests instantiation tells the
+        answer ``p(a, B)`` from its instance ``p(a, a)``, which the shared node
+        of ``p(a, a)`` would not (``doorlog.grounding.analysis``).
+        """
         if self._sensitive is None:
             self._sensitive = sensitive_predicates(self.db)
         signature = (goal.functor, goal.arity)
-        own = goal_is_sensitive(goal, self._sensitive) if signature in CONTROL or (
-            signature in BUILTINS and not goal.quoted) else goal.key in self._sensitive
-        return key if own else None
+        if signature in CONTROL or (signature in BUILTINS and not goal.quoted):
+            return goal_is_sensitive(goal, self._sensitive)
+        return goal.key in self._sensitive
 
     def _run(self, root: Table) -> None:
         stack: list[Frame] = []
@@ -130,8 +151,8 @@ class Grounder:
         if len(stack) >= self.limits.max_depth:
             raise GroundingLimitError(
                 f"Grounding exceeded the depth limit of {self.limits.max_depth} nested calls "
-                f"in {table.goal.signature} (calls such as {table.goal} never end)",
-                table.location)
+                f"in {table.goal.signature} (calls such as {format_brief(table.goal)} never "
+                f"end){_RAISE.format('max_depth', 'max-depth')}", table.location)
         table.status = Status.ACTIVE
         if table.proofs is not None:
             table.proofs.clear()  # a table is pushed again to re-evaluate it
@@ -143,19 +164,19 @@ class Grounder:
 
     def _serve(self, goal: Term, mode: Mode, site, frame: Frame, stack, tarjan):
         """Answer a request for the answers of ``goal``, or push its table."""
-        table = self._table(goal, goal.location, proofs=mode in PROOF_MODES)
+        caller = frame.table
+        table = self._table(goal, goal.location, mode in PROOF_MODES, caller)
         status = table.status
         if mode is Mode.PROOFS and (status is Status.ACTIVE or status is Status.EVALUATED):
             # The proofs of a goal within its own proofs would never end: in a
             # recursion, as in ProbLog's cycles, a call's proofs are its answers.
-            mode, table = Mode.CALL, self._table(goal, goal.location)
+            mode, table = Mode.CALL, self._table(goal, goal.location, caller=caller)
             status = table.status
         if status is Status.COMPLETE:
             return self._answer_list(table)
         if status is Status.ACTIVE or status is Status.EVALUATED:
             if mode is not Mode.CALL:
                 raise self._cycle_error(mode, table, goal, site, stack)
-            caller = frame.table
             caller.low = min(caller.low, table.index)
             self._incomplete_reads += 1
             return self._answer_list(table)
@@ -192,8 +213,9 @@ class Grounder:
         if frame.passes > self.limits.max_passes:
             raise GroundingLimitError(
                 f"Grounding of {table.goal.signature} did not reach a fixpoint in "
-                f"{self.limits.max_passes} passes (its answers keep growing, as in "
-                f"{self._example_answer(table)}); the program has no finite grounding",
+                f"{self.limits.max_passes} passes: its answers keep growing, as in "
+                f"{format_brief(self._example_answer(table))}, so the program may have no "
+                f"finite grounding{_RAISE.format('max_passes', 'max-passes')}",
                 table.location)
         while tarjan[-1] is not table:
             tarjan.pop().status = Status.STALE
@@ -203,9 +225,9 @@ class Grounder:
         frame.reads_at_start = self._incomplete_reads
         frame.steps = self._evaluate(table)
 
-    def _example_answer(self, table: Table) -> str:
+    def _example_answer(self, table: Table) -> Term_:
         answers = list(table.answers.values())
-        return str(answers[-1][0]) if answers else str(table.goal)
+        return answers[-1][0] if answers else table.goal
 
     def _cycle_error(self, mode: Mode, table: Table, goal: Term, site, stack: list[Frame]):
         """A negation or findall/3 whose goal depends on the caller itself."""
@@ -228,6 +250,11 @@ class Grounder:
         certain = self.program.is_certain
         answers = [(term, 0 if certain(node) else node) for term, node in table.answers.values()]
         if table.status is Status.COMPLETE:
+            # Final answers stand for the literal they wrap, if just one: so the
+            # wrappers of b(2) from the calls b(X) and b(2) meet as one literal,
+            # and b(X), \+ b(2) is seen to be a contradiction for X = 2.
+            simplest = self.program.simplest_literal
+            answers = [(term, simplest(lit) if lit else 0) for term, lit in answers]
             table.final = answers
         return answers
 
@@ -241,16 +268,18 @@ class Grounder:
                 self._add_answer(table, substitute(goal, bindings), lits)
             return
         for clause in self.db.matching(goal):
-            head, body, prob, key_vars = rename(clause.template, {}).args
+            # A clause's variables are not renamed: each use binds them in its own
+            # dict, the goal's variables are fresh (see ``_table``), and answers that
+            # keep variables are renamed where they are read (``_match_answers``).
             bindings: Bindings = {}
-            if not unify(head, goal, bindings):
+            if not unify(clause.head, goal, bindings):
                 continue
-            for solution, lits in (yield from self._solve_conj(_conjuncts(body), bindings,
-                                                               calls)):
+            for solution, lits in (yield from self._solve_conj(clause.goals, bindings, calls)):
                 answer = substitute(goal, solution)
                 if clause.kind is not Kind.RULE:
-                    choice = self._choice(clause, answer, substitute(prob, solution),
-                                          substitute(key_vars, solution), table.location)
+                    choice = self._choice(clause, answer, substitute(clause.probability, solution),
+                                          substitute(clause.key, solution), table.location)
+                    self.program.add_rule_body(choice, lits)
                     lits = (*lits, choice)
                 self._add_answer(table, answer, lits)
 
@@ -272,8 +301,9 @@ class Grounder:
             self._answer_count += 1
             if self._answer_count > self.limits.max_answers:
                 raise GroundingLimitError(
-                    f"Grounding exceeded {self.limits.max_answers} answers "
-                    f"(last in {table.goal.signature}: {answer})", table.location)
+                    f"Grounding exceeded {self.limits.max_answers} answers (last in "
+                    f"{table.goal.signature}: {format_brief(answer)})"
+                    f"{_RAISE.format('max_answers', 'max-answers')}", table.location)
 
     def _add_proof(self, table: Table, answer: Term_, lits: Literals) -> None:
         """One more proof of a findall/3 goal, true when all its literals are."""
@@ -287,7 +317,8 @@ class Grounder:
         if self._proof_count > self.limits.max_answers:
             raise GroundingLimitError(
                 f"Grounding exceeded {self.limits.max_answers} proofs of findall/3 goals "
-                f"(last in {table.goal.signature}: {answer})", table.location)
+                f"(last in {table.goal.signature}: {format_brief(answer)})"
+                f"{_RAISE.format('max_answers', 'max-answers')}", table.location)
 
     def _choice(self, clause: Clause, answer: Term_, prob: Term_, key_vars: Term,
                 location: Location | None) -> int:
@@ -334,7 +365,7 @@ class Grounder:
 
     # --- solving goals -----------------------------------------------------------------
 
-    def _solve_conj(self, goals: list[Term_], bindings: Bindings, calls: Mode = Mode.CALL):
+    def _solve_conj(self, goals: Sequence[Term_], bindings: Bindings, calls: Mode = Mode.CALL):
         """Solutions of a conjunction, in SLD order; ``calls``: the mode of its calls
         (``Mode.PROOFS`` to get one solution per proof)."""
         partials: list[Solution] = [(bindings, ())]
@@ -364,7 +395,7 @@ class Grounder:
 
     def _solve_goal(self, goal: Term_, calls: Mode = Mode.CALL):
         """All solutions of one instantiated goal: (new bindings, literals) pairs."""
-        goal = _callable(goal, None)
+        goal = callable_goal(goal, None)
         signature = (goal.functor, goal.arity)
         if signature in CONTROL:
             return (yield from self._solve_control(goal, signature, calls))
@@ -372,8 +403,29 @@ class Grounder:
         if builtin is not None and not goal.quoted:
             return [(ext, ()) for ext in builtin(goal.args, goal)]
         self.check_defined(goal)
+        if self._is_deterministic(goal):
+            solved = self._solve_deterministic(goal, calls)
+            if solved is not None:
+                return solved
         answers = yield (goal, calls, goal.location)
         return _match_answers(goal, answers)
+
+    def _is_deterministic(self, goal: Term) -> bool:
+        if self._deterministic is None:
+            self._deterministic = deterministic_predicates(self.db)
+        return goal.key in self._deterministic
+
+    def _solve_deterministic(self, goal: Term, calls: Mode) -> list[Solution] | None:
+        """A deterministic call's solutions by SLD resolution (one per proof for
+        findall/3, one per answer otherwise), or None where it needs a table."""
+        try:
+            instances = self._solver.solutions(goal)
+        except Fallback:
+            self._deterministic.discard(goal.key)  # it recurses: table it from now on
+            return None
+        if calls is Mode.CALL:
+            instances = list({variant_key(i): i for i in instances}.values())
+        return _match_answers(goal, [(instance, 0) for instance in instances])
 
     def _solve_control(self, goal: Term, signature, calls: Mode):
         name = signature[0]
@@ -382,7 +434,7 @@ class Grounder:
         if name in ("fail", "false"):
             return []
         if name == ",":
-            return (yield from self._solve_conj(_conjuncts(goal), {}, calls))
+            return (yield from self._solve_conj(conjuncts(goal), {}, calls))
         if name == ";":
             return (yield from self._disjunction_solutions(goal, calls))
         if name == "->":
@@ -412,7 +464,7 @@ class Grounder:
 
     def _sub_answers(self, goal: Term_, location: Location | None, mode: Mode):
         """The answers of a goal evaluated as a table of its own (for \\+ and findall)."""
-        goal = _callable(goal, location)
+        goal = callable_goal(goal, location)
         if goal.location is None:
             goal = Term(goal.functor, goal.args, goal.quoted, location)
         self.check_defined(goal)
@@ -483,42 +535,6 @@ class Grounder:
             if unify(result, make_list(elements), b):
                 solutions.append((b, lits))
         return solutions
-
-
-def _conjuncts(body: Term_) -> list[Term_]:
-    goals = []
-    stack = [body]
-    while stack:
-        goal = stack.pop()
-        if type(goal) is Term and goal.functor == "," and goal.arity == 2:
-            stack.append(goal.args[1])
-            stack.append(goal.args[0])
-        elif goal != Term("true"):
-            goals.append(goal)
-    return goals
-
-
-def _callable(goal: Term_, location: Location | None) -> Term:
-    """The goal to run for a term in call position (``call/N`` unwrapped)."""
-    while True:
-        if type(goal) is Var:
-            raise CallModeError("Cannot call an unbound goal", location)
-        if type(goal) is not Term:
-            raise InvalidArgumentType(f"Cannot call a non-callable term: {goal}", location)
-        if goal.functor != "call" or not goal.args:
-            return goal
-        goal = _add_args(goal)
-
-
-def _add_args(goal: Term) -> Term:
-    """``call(G, A1, ...)`` as the goal G with the extra arguments appended."""
-    target, extra = goal.args[0], goal.args[1:]
-    if type(target) is Var:
-        raise CallModeError("call/N with an unbound goal", goal.location)
-    if type(target) is Number or type(target) is not Term:
-        raise InvalidArgumentType(f"call/N on a non-callable term: {target}", goal.location)
-    return Term(target.functor, target.args + extra, target.quoted,
-                target.location or goal.location)
 
 
 def _match_answers(goal: Term, answers: Answers) -> list[Solution]:

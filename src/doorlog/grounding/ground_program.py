@@ -66,6 +66,9 @@ class GroundProgram:
         self.bodies: dict[int, dict[tuple[int, ...], None]] = {}
         """Per atom node, its bodies as an insertion-ordered set."""
         self.atom_labels: dict[int, object] = {}
+        self.rule_bodies: dict[int, dict[tuple[int, ...], None]] = {}
+        """Per choice of a probabilistic rule or AD head, the bodies it was
+        chosen under (the learner estimates its parameter given them)."""
         self.groups: list[ChoiceGroup] = []
         self._atoms: dict[object, int] = {}
         self._next_id = 1
@@ -98,6 +101,9 @@ class GroundProgram:
 
     def add_body(self, atom: int, body: tuple[int, ...]) -> None:
         self.bodies[atom].setdefault(body)
+
+    def add_rule_body(self, choice: int, body: tuple[int, ...]) -> None:
+        self.rule_bodies.setdefault(choice, {})[tuple(dict.fromkeys(body))] = None
 
     def is_certain(self, atom: int) -> bool:
         """True if the atom has the empty body, i.e. holds in every world."""

@@ -21,8 +21,13 @@ class GroundingLimits:
 
     max_depth: int = 50_000
     """Nested calls to distinct goals (e.g. ``p(N) :- M is N+1, p(M)``)."""
-    max_passes: int = 1_000
-    """Fixpoint passes over one recursive set of calls (e.g. ``nat(s(X)) :- nat(X)``)."""
+    max_passes: int = 250
+    """Fixpoint passes over one recursive set of calls (e.g. ``nat(s(X)) :- nat(X)``).
+
+    A pass carries answers around a whole cycle of calls, so a recursion over
+    a graph needs a few; a table that feeds itself one new answer a pass (a
+    left recursion counting to N) needs N, and the cost grows with the square
+    of the passes."""
     max_answers: int = 2_000_000
     """Answers over all tables."""
     max_findall_choices: int = 16
@@ -51,7 +56,7 @@ class Table:
     """For a findall/3 goal: one (answer, literal) per proof, in SLD order, so an
     answer with two proofs is there twice (as Prolog's findall/3 collects it)."""
     scope: Term_ | None = None
-    """For a call whose answers are its own (see ``doorlog.grounding.sensitivity``),
+    """For a call whose answers are its own (see ``doorlog.grounding.analysis``),
     its variant key, which keys its answers' nodes; None when they are shared."""
 
 

@@ -53,6 +53,10 @@ def unify(a: Term_, b: Term_, bindings: Bindings, lenient_quotes: bool = False) 
                 return False
             if x.quoted != y.quoted and not lenient_quotes:
                 return False
+            if x.ground and y.ground and not lenient_quotes:
+                if x != y:  # compared by cached hash first
+                    return False
+                continue
             stack.extend(zip(x.args, y.args, strict=True))
         elif x != y:
             return False
@@ -70,11 +74,83 @@ def _occurs(var: Var, term: Term_, bindings: Bindings) -> bool:
     return False
 
 
+SHALLOW = 100
+"""How deep the recursive walks go before the explicit-stack one takes over: terms
+are mostly shallow once their ground parts are skipped, and recursion is two to
+three times faster there; a deep term (a long list of variables) costs one
+abandoned attempt."""
+
+
+class _TooDeep(Exception):
+    pass
+
+
 def substitute(term: Term_, bindings: Bindings) -> Term_:
     """The term with every bound variable replaced by its value, all the way down."""
-    if not bindings:
+    if not bindings or (type(term) is Term and term.ground):
         return term
-    return _rebuild(term, lambda v: _lookup(v, bindings), expand_values=True)
+    try:
+        return _substitute(term, bindings, 0)
+    except _TooDeep:
+        return _rebuild(term, lambda v: _lookup(v, bindings), expand_values=True)
+
+
+def _substitute(term: Term_, bindings: Bindings, depth: int) -> Term_:
+    kind = type(term)
+    if kind is Var:
+        value = bindings.get(term)
+        if value is None:
+            return term
+        while type(value) is Var:
+            term, value = value, bindings.get(value)
+            if value is None:
+                return term
+        if type(value) is Term and not value.ground:
+            return _substitute(value, bindings, depth + 1)
+        return value
+    if kind is not Term or term.ground:
+        return term
+    if depth > SHALLOW:
+        raise _TooDeep
+    changed = False
+    args = []
+    for arg in term.args:
+        kind = type(arg)
+        if kind is Var or (kind is Term and not arg.ground):
+            new = _substitute(arg, bindings, depth + 1)
+            changed = changed or new is not arg
+            args.append(new)
+        else:
+            args.append(arg)
+    return Term(term.functor, tuple(args), term.quoted, term.location) if changed else term
+
+
+def _replace_variables(term: Term_, replace, depth: int) -> Term_:
+    """``term`` with each variable ``v`` replaced by ``replace(v)`` (recursively)."""
+    kind = type(term)
+    if kind is Var:
+        return replace(term)
+    if kind is not Term or term.ground:
+        return term
+    if depth > SHALLOW:
+        raise _TooDeep
+    args = []
+    for arg in term.args:
+        kind = type(arg)
+        if kind is Var:
+            args.append(replace(arg))
+        elif kind is Term and not arg.ground:
+            args.append(_replace_variables(arg, replace, depth + 1))
+        else:
+            args.append(arg)
+    return Term(term.functor, tuple(args), term.quoted, term.location)
+
+
+def _map_variables(term: Term_, replace) -> Term_:
+    try:
+        return _replace_variables(term, replace, 0)
+    except _TooDeep:
+        return _rebuild(term, replace)
 
 
 def _lookup(var: Var, bindings: Bindings) -> Term_ | None:
@@ -84,14 +160,45 @@ def _lookup(var: Var, bindings: Bindings) -> Term_ | None:
 
 def rename(term: Term_, mapping: dict[Var, Var]) -> Term_:
     """The term with its variables replaced by fresh ones (recorded in ``mapping``)."""
+    if type(term) is Term and term.ground:
+        return term
+    try:
+        return _renamed(term, mapping, 0)
+    except _TooDeep:
+        return _rebuild(term, lambda var: _fresh(var, mapping))
 
-    def fresh(var: Var) -> Var:
-        new = mapping.get(var)
+
+def _fresh(var: Var, mapping: dict[Var, Var]) -> Var:
+    new = mapping.get(var)
+    if new is None:
+        new = mapping[var] = Var(var.name)
+    return new
+
+
+def _renamed(term: Term_, mapping: dict[Var, Var], depth: int) -> Term_:
+    kind = type(term)
+    if kind is Var:
+        new = mapping.get(term)
         if new is None:
-            new = mapping[var] = Var(var.name)
+            new = mapping[term] = Var(term.name)
         return new
-
-    return _rebuild(term, fresh)
+    if kind is not Term or term.ground:
+        return term
+    if depth > SHALLOW:
+        raise _TooDeep
+    args = []
+    for arg in term.args:
+        kind = type(arg)
+        if kind is Var:
+            new = mapping.get(arg)
+            if new is None:
+                new = mapping[arg] = Var(arg.name)
+            args.append(new)
+        elif kind is Term and not arg.ground:
+            args.append(_renamed(arg, mapping, depth + 1))
+        else:
+            args.append(arg)
+    return Term(term.functor, tuple(args), term.quoted, term.location)
 
 
 def _rebuild(term: Term_, replace, expand_values: bool = False) -> Term_:
@@ -99,9 +206,11 @@ def _rebuild(term: Term_, replace, expand_values: bool = False) -> Term_:
 
     ``replace`` returns a term, or None to keep the variable.  With
     ``expand_values`` the returned term is itself rebuilt (for triangular
-    bindings).  Subterms that do not change are shared, not copied.
+    bindings).  Subterms that do not change are shared, not copied, and ground
+    ones are not even walked: a call on a long ground list costs what its
+    variables cost, so deterministic list recursion stays linear.
     """
-    if type(term) is not Var and (type(term) is not Term or not term.args):
+    if type(term) is not Var and (type(term) is not Term or term.ground):
         return term
     results: list[Term_] = []
     # ("visit", t) expands t; ("build", t) assembles t from its rebuilt args.
@@ -124,10 +233,10 @@ def _rebuild(term: Term_, replace, expand_values: bool = False) -> Term_:
                 stack.append((False, value))
             else:
                 results.append(value)
-        elif type(t) is Term and t.args:
+        elif type(t) is Term and not t.ground:
             stack.append((True, t))
             stack.extend((False, arg) for arg in reversed(t.args))
-        else:
+        else:  # a constant or a ground term: nothing to replace, shared as it is
             results.append(t)
     return results[0]
 
@@ -139,12 +248,23 @@ def variant_key(term: Term_) -> Term_:
     occurrence, so the key is hashable and equal for ``f(X, Y, X)`` and
     ``f(A, B, A)``.
     """
+    if type(term) is Term and term.ground:
+        return term
     numbering: dict[Var, Term_] = {}
 
     def number(var: Var) -> Term_:
         key = numbering.get(var)
         if key is None:
-            key = numbering[var] = Term("$VAR", (Number(len(numbering)),))
+            n = len(numbering)
+            key = numbering[var] = _NUMBERED[n] if n < len(_NUMBERED) else _numbered(n)
         return key
 
-    return _rebuild(term, number)
+    return _map_variables(term, number)
+
+
+def _numbered(n: int) -> Term:
+    return Term("$VAR", (Number(n),))
+
+
+_NUMBERED = tuple(_numbered(n) for n in range(32))
+"""The first ``'$VAR'(i)`` terms, made once (they are constants)."""

@@ -119,11 +119,9 @@ class ExampleGroup:
         program = self.program
         found: dict[object, dict[tuple[int, ...], None]] = {}
         for node in program.relevant_nodes([abs(lit) for lit in literals]):
-            for body in program.bodies.get(node, ()):
-                for lit in body:
-                    key = self._body_key(lit)
-                    if key is not None:
-                        found.setdefault(key, {})[tuple(x for x in body if x != lit)] = None
+            key = self._body_key(node) if node in program.rule_bodies else None
+            if key is not None:
+                found.setdefault(key, {}).update(program.rule_bodies[node])
         bodies = {}
         for key, rests in found.items():
             if len(rests) == 1 and len(next(iter(rests))) == 1:
