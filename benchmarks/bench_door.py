@@ -40,9 +40,9 @@ sys.path[:0] = [str(ROOT / "benchmarks"), str(ROOT / "src")]
 from bench_inference import DEFAULT_PROBLOG, Run, measure, parse_problog  # noqa: E402
 
 from doorlog.door.data import ACTION_POINTS, ACTIONS, load_doors  # noqa: E402
-from doorlog.door.experiment import paper_splits  # noqa: E402
 from doorlog.door.features import evidence_atoms  # noqa: E402
 from doorlog.door.model import TIE_TOLERANCE, DoorModel, theory_path  # noqa: E402
+from doorlog.door.splits import random_splits  # noqa: E402
 from doorlog.errors import DoorlogError  # noqa: E402
 from doorlog.grounding.arithmetic import evaluate  # noqa: E402
 from doorlog.grounding.clausedb import ClauseDB, is_learnable  # noqa: E402
@@ -91,9 +91,9 @@ def training_evidence(theory: str, train: list, seed: int) -> str:
     """The examples DoorModel.fit learns from, as an evidence file.
 
     A zero-iteration fit finds the training doors that contradict the theory
-    (``summary.repaired``): fit learns from them with those features unobserved.
+    (``summary_.repaired``): fit learns from them with those features unobserved.
     """
-    repaired = DoorModel(theory, max_iter=0, seed=seed).fit(train).summary.repaired
+    repaired = DoorModel(theory, max_iter=0, seed=seed).fit(train).summary_.repaired
     blocks = []
     for door in train:
         dropped = repaired.get(door.id, ())
@@ -314,7 +314,7 @@ def main(argv: list[str] | None = None) -> int:
     results = []
     with tempfile.TemporaryDirectory(prefix="doorlog-bench-door-") as tmp:
         exp = None if args.no_experiment else experiment(args, Path(tmp))
-        for split in paper_splits(doors, args.splits, seed=args.seed):
+        for split in random_splits(doors, args.splits, seed=args.seed):
             for theory in args.theories:
                 results.append(bench_split(theory, split.number, [by_id[i] for i in split.train],
                                            [by_id[i] for i in split.test], args, Path(tmp)))

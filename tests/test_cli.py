@@ -149,7 +149,7 @@ def test_learn_writes_the_learnt_model_and_reports_likelihood(tmp_path):
     learnt = (tmp_path / "out.pl").read_text()
     assert learnt == "% a coin and a rule\n0.75::heads.\n0.6666666666666666::win :- heads.\n"
     assert "log-likelihood: " in result.stdout and "iterations: " in result.stdout
-    assert "iteration 0: log-likelihood" in result.stderr  # plain progress lines off a tty
+    assert result.stderr == ""  # progress only for runs over doorlog.progress.DELAY
     query = doorlog(tmp_path, "query", write(tmp_path, learnt + "query(win).\n", "q.pl"))
     assert query.stdout == "win:\t0.5       \n"
 

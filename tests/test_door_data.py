@@ -10,6 +10,8 @@ import pytest
 from doorlog.door.data import (
     ACTION_POINTS,
     ACTIONS,
+    BOX_COLUMNS,
+    BadBox,
     BadCoordinate,
     BadRow,
     DataError,
@@ -249,11 +251,11 @@ def test_rows_from_python_accept_numbers_and_keep_extra_keys():
     assert door.metadata == {"colour": "red"}
 
 
-def test_rows_from_python_are_numbered_as_in_a_csv():
+def test_rows_from_python_are_named_by_their_position_from_zero():
     with pytest.raises(BadCoordinate) as caught:
-        doors_from_rows([row(), row(id="p2", door_xmax=True)], source="my doors")
-    assert caught.value.row == 3
-    assert str(caught.value).startswith("my doors, row 3, column door_xmax:")
+        doors_from_rows([row(), row(id="p2", door_xmax=True)], source="my_doors")
+    assert caught.value.row == 1
+    assert str(caught.value).startswith("my_doors[1], column door_xmax:")
 
 
 def test_rows_from_python_missing_key():
@@ -261,7 +263,62 @@ def test_rows_from_python_missing_key():
     del bad["door_ymax"]
     with pytest.raises(MissingColumn) as caught:
         doors_from_rows([bad])
-    assert (caught.value.row, caught.value.column) == (2, "door_ymax")
+    assert (caught.value.row, caught.value.column) == (0, "door_ymax")
+    assert str(caught.value).startswith("rows[0], column door_ymax:")
+
+
+def test_the_id_is_optional_and_a_row_without_one_is_called_by_its_name(tmp_path):
+    header = HEADER.removeprefix("id,")
+    path = write(tmp_path, GOOD.removeprefix("d1,"), "", GOOD.removeprefix("d1,"),
+                 header=header)
+    assert [d.id for d in load_doors(path)] == ["row 2", "row 4"]
+    no_ids = [{k: v for k, v in row().items() if k != "id"}] * 2
+    assert [d.id for d in doors_from_rows(no_ids)] == ["0", "1"]
+
+
+@pytest.mark.parametrize("handle, problem", [
+    ((0, 90, 1e-300, 110), "the handle box is only 1e-300 wide"),
+    ((80, 90, 95, 90 + 5e-8), "the handle box is only 5e-08 high"),
+])
+def test_a_box_too_small_to_measure_is_a_bad_box(handle, problem):
+    with pytest.raises(BadBox, match=problem) as caught:
+        doors_from_rows([row(**dict(zip(("handle_xmin", "handle_ymin", "handle_xmax",
+                                         "handle_ymax"), handle, strict=True)))])
+    assert str(caught.value).startswith("rows[0]: ")
+
+
+def test_a_box_of_tiny_coordinates_is_bad_however_it_is_proportioned():
+    # the reproducer of issue 12: this door's area underflowed, and 0/0 crashed
+    tiny = dict(zip(BOX_COLUMNS, (0, 0, 1e-300, 1e-300) * 2, strict=True))
+    with pytest.raises(BadBox, match="the door box is only 1e-300 wide"):
+        doors_from_rows([tiny])
+
+
+def test_a_box_whose_side_overflows_is_a_bad_box():
+    huge = row(door_xmin=-1.5e308, door_xmax=1.5e308, handle_xmin=-1e308, handle_xmax=1e308)
+    with pytest.raises(BadBox, match="the door box is too large"):
+        doors_from_rows([huge])
+
+
+def test_a_handle_inside_a_huge_door_is_measured_without_overflow():
+    # areas of 1e300-pixel sides overflow to inf (inf/inf = nan passed the old check)
+    big = row(door_xmin=0, door_ymin=0, door_xmax=1e300, door_ymax=1e300,
+              handle_xmin=0.5e300, handle_ymin=0, handle_xmax=2e300, handle_ymax=1e299)
+    with pytest.raises(HandleOutsideDoor, match="only 33.3%"):
+        doors_from_rows([big])
+
+
+def test_the_first_failing_row_is_reported_whatever_check_fails_there(tmp_path):
+    # row 3 has a bad label (a late check), row 4 an empty box (an early one)
+    path = write(tmp_path, GOOD, "d2,0,0,100,200,80,90,95,110,lever,jump,left",
+                 "d3,0,0,0,200,80,90,95,110,lever,down,left")
+    with pytest.raises(UnknownLabel) as caught:
+        load_doors(path)
+    assert caught.value.row == 3
+    # within a row, the checks' order: the door box before the handle, boxes before labels
+    path = write(tmp_path, "d2,0,0,0,200,80,90,9five,110,lever,jump,left")
+    with pytest.raises(EmptyBox, match="door_xmin"):
+        load_doors(path)
 
 
 def test_rows_from_python_unlabelled():

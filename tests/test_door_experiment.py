@@ -16,12 +16,11 @@ from doorlog.door.experiment import (
     METHODS,
     PLAIN_NAIVE_BAYES,
     PLAIN_NETWORK,
-    ExperimentError,
     free_parameters,
-    paper_splits,
     run_experiment,
 )
 from doorlog.door.report import format_report
+from doorlog.door.splits import ExperimentError, random_splits
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 DOORS = load_doors(ROOT / "data" / "doors.csv")
@@ -46,7 +45,7 @@ def test_protocol_five_disjoint_30_30_splits(result):
         assert not set(split.train) & set(split.test)
         assert set(split.train) | set(split.test) <= set(BY_ID)
     assert len({split.test for split in result.splits}) == 5
-    assert result.splits == paper_splits(DOORS, seed=SEED)
+    assert result.splits == random_splits(DOORS, seed=SEED)
 
 
 def test_every_method_is_tested_on_the_same_doors(result):
@@ -69,7 +68,7 @@ def test_same_seed_same_tables(result):
         for task in ("action", "point"):
             assert getattr(method, task).correct == getattr(first, task).correct
             assert (getattr(method, task).confusion == getattr(first, task).confusion).all()
-    assert paper_splits(DOORS, seed=SEED + 1) != result.splits
+    assert random_splits(DOORS, seed=SEED + 1) != result.splits
 
 
 def _labels(ids, label):
@@ -119,6 +118,7 @@ def test_background_rules_remove_parameters():
     assert door.total < paper.total < PLAIN_NETWORK.total
 
 
-def test_too_few_doors_is_an_error():
+@pytest.mark.parametrize("repeats, train_size", [(0, None), (5, 0), (5, 60), (5, 61)])
+def test_splits_that_leave_nothing_to_train_or_test_are_errors(repeats, train_size):
     with pytest.raises(ExperimentError):
-        paper_splits(DOORS[:50])
+        random_splits(DOORS, repeats, train_size)

@@ -14,14 +14,8 @@ import pytest
 
 from doorlog.door.data import ACTIONS, Door, load_doors
 from doorlog.door.features import discretise
-from doorlog.door.model import (
-    DoorModel,
-    TheoryNotFound,
-    make_possible,
-    smooth,
-    soft_rule_counts,
-    theory_path,
-)
+from doorlog.door.model import DoorModel, TheoryNotFound, theory_path
+from doorlog.door.remedies import make_possible, smooth, soft_rule_counts
 from doorlog.errors import DoorlogError
 from doorlog.lfi.parameters import find_parameters, learnt_text
 from doorlog.program import Program
@@ -102,8 +96,8 @@ def test_paper_contradicting_training_door_is_learnt_with_features_unobserved():
     assert square_lever.action == "down"
     others = [d for d in DOORS if d.action in ("out", "turncc")][:6]
     model = DoorModel("door_paper").fit([square_lever, *others])
-    assert model.summary.repaired == {square_lever.id: ("aspect_ratio",)}
-    assert model.weights["aspect_ratio(small_height) :- action(down)"] > 0
+    assert model.summary_.repaired == {square_lever.id: ("aspect_ratio",)}
+    assert model.weights_["aspect_ratio(small_height) :- action(down)"] > 0
 
 
 class _NeedsUnobserved:
@@ -140,7 +134,7 @@ def test_make_possible_names_a_row_that_no_unobserving_rescues():
         def probabilities(self, rows):
             return np.full((len(rows), 1), np.nan)
 
-    with pytest.raises(DoorlogError, match="Door row 1 is impossible"):
+    with pytest.raises(DoorlogError, match=r"rows\[0\] is impossible"):
         make_possible(Never(), [{"x_pos(v)": True}])
 
 
@@ -154,17 +148,17 @@ def test_door_never_finds_a_door_impossible(learnt_door):
 
 def test_door_square_lever_stays_a_lever_where_the_data_says_so(learnt_door):
     # "square => knob" is soft: 15 square levers outweigh its imaginary door
-    weights = learnt_door.weights
+    weights = learnt_door.weights_
     assert (weights["aspect_ratio(square) :- kind(lever)"]
             > weights["aspect_ratio(square) :- kind(knob)"])
     lever = first_door(aspect_ratio="square", rel_width="medium", x_pos="left_pos")
-    assert learnt_door.predict([lever]) == [("down", "right")]
+    assert learnt_door.predict([lever]).tolist() == [["down", "right"]]
 
 
 def test_door_soft_rule_decides_where_there_is_no_data():
     # no push door in training: "large => push/pull" alone makes large likelier
     train = [d for d in DOORS if d.action != "in"]
-    weights = DoorModel("door").fit(train).weights
+    weights = DoorModel("door").fit(train).weights_
     assert (weights["rel_width(large) :- kind(push)"]
             > weights["rel_width(small) :- kind(push)"])
     # no slide door in the middle of a door: its direction CPT stays uniform
@@ -174,7 +168,7 @@ def test_door_soft_rule_decides_where_there_is_no_data():
 def test_door_shares_appearance_between_directions(learnt_door):
     left_knob = first_door(aspect_ratio="small_height", rel_width="small", x_pos="left_pos")
     right_knob = first_door(aspect_ratio="small_height", rel_width="small", x_pos="right_pos")
-    assert [a for a, _ in learnt_door.predict([left_knob, right_knob])] == ["turncc", "turnc"]
+    assert learnt_door.predict([left_knob, right_knob])[:, 0].tolist() == ["turncc", "turnc"]
 
 
 # --- smoothing ------------------------------------------------------------------
@@ -278,7 +272,7 @@ def test_cli_predict_csv(model_file):
     (["predict", "door_model.pl", "--door", "10", "10", "5", "50", "--handle",
       "1", "1", "2", "2"], "EmptyBox"),
     (["predict", "door_model.pl"], "DoorlogError"),
-    (["predict", "missing.pl", "--csv", str(DATA)], "InvalidFileError"),
+    (["predict", "missing.pl", "--csv", str(DATA)], "TheoryNotFound"),
     (["experiment", "--data", "missing.csv"], "DataError"),
     (["experiment", "--splits", "3", "--data", str(ROOT / "tests" / "test_door_model.py")],
      "MissingColumn"),

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import pathlib
 import sys
 from collections.abc import Sequence
 
@@ -15,6 +16,7 @@ from doorlog.errors import DoorlogError
 from doorlog.files import write_atomically
 from doorlog.kc.circuit import compilers
 from doorlog.program import Program
+from doorlog.progress import Progress
 
 
 def format_probability(value: float) -> str:
@@ -52,14 +54,15 @@ def _query(args: argparse.Namespace) -> int:
 def _learn(args: argparse.Namespace) -> int:
     from doorlog.lfi import learn
 
-    if str(args.examples).lower().endswith(".csv"):
-        from doorlog.door.commands import learn_csv_command
-
-        return learn_csv_command(args)
+    reader = args.learn_formats.get(pathlib.PurePath(args.examples).suffix.lower())
+    if reader is not None:
+        return reader(args)
+    progress = Progress("EM", unit="it", quiet=args.quiet)
     result = learn(args.model, args.examples, max_iter=args.max_iter,
                    min_improvement=args.min_improvement, seed=args.seed,
                    knowledge=args.knowledge, skip_inconsistent=args.skip_inconsistent,
-                   progress=_progress_reporter(args.max_iter))
+                   progress=lambda i, ll: progress.update(i, f"log-likelihood {ll!r}"))
+    progress.close()
     if args.output:
         write_atomically(args.output, result.program_text)
     if args.json:
@@ -84,29 +87,40 @@ def _learn(args: argparse.Namespace) -> int:
     return 0
 
 
-def _progress_reporter(total: int):
-    """A tqdm bar on a terminal (if tqdm is installed), else one plain line per iteration."""
-    if sys.stderr.isatty():
-        try:
-            from tqdm import tqdm
-        except ImportError:
-            pass
-        else:
-            bar = tqdm(total=total, desc="EM", unit="it", file=sys.stderr)
+APPLICATIONS = "doorlog.applications"
+"""Entry-point group of the applications that add to the command line.
 
-            def advance(iteration: int, log_likelihood: float) -> None:
-                bar.n = iteration
-                bar.set_postfix(ll=f"{log_likelihood:.6f}")
+Each entry point names a function ``register(cli: CommandLine)``; doorlog's
+own door application is one (see pyproject.toml), so this module knows no
+application.  Reading entry points (``importlib.metadata``) costs tens of
+milliseconds, so the commands no application can change (``query``) are run
+without it.
+"""
 
-            return advance
-
-    def report(iteration: int, log_likelihood: float) -> None:
-        print(f"iteration {iteration}: log-likelihood {log_likelihood!r}", file=sys.stderr)
-
-    return report
+ENGINE_ONLY = ("query",)
+"""Commands that applications cannot extend: run without loading any."""
 
 
-def _parser() -> argparse.ArgumentParser:
+class CommandLine:
+    """What an application may add: subcommands of its own, and example
+    formats for ``doorlog learn`` (chosen by the examples file's suffix)."""
+
+    def __init__(self, commands: argparse._SubParsersAction, learn: argparse.ArgumentParser,
+                 application: str):
+        self._commands, self._learn, self.application = commands, learn, application
+
+    def add_command(self, name: str, help: str) -> argparse.ArgumentParser:
+        """A new subcommand; set its ``run`` with ``set_defaults(run=...)``."""
+        return self._commands.add_parser(name, help=help)
+
+    def add_learn_format(self, suffix: str, run, help: str) -> argparse._ArgumentGroup:
+        """``doorlog learn MODEL EXAMPLES`` with EXAMPLES ending in ``suffix`` calls
+        ``run(args)``; options of this format go into the group returned."""
+        self._learn.get_default("learn_formats")[suffix.lower()] = run
+        return self._learn.add_argument_group(f"{suffix} examples ({self.application})", help)
+
+
+def _parser(with_applications: bool = True) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="doorlog", description="Probabilistic logic programming (ProbLog syntax).")
     commands = parser.add_subparsers(dest="command", required=True)
@@ -118,8 +132,8 @@ def _parser() -> argparse.ArgumentParser:
     query.set_defaults(run=_query)
     learn = commands.add_parser("learn", help="learn t(...) parameters from examples (EM)")
     learn.add_argument("model", help="ProbLog program with t(...) parameters")
-    learn.add_argument("examples", help="evidence file, examples separated by --- lines, "
-                       "or a doors .csv (discretised; the model may be a theory name)")
+    learn.add_argument("examples", help="evidence file, examples separated by --- lines "
+                       "(or a format an application reads; see below)")
     learn.add_argument("-o", "--output", help="write the learnt program here")
     learn.add_argument("--max-iter", "-n", type=int, default=1000)
     learn.add_argument("--min-improvement", "-d", type=float, default=1e-10,
@@ -129,15 +143,31 @@ def _parser() -> argparse.ArgumentParser:
     learn.add_argument("--skip-inconsistent", action="store_true",
                        help="leave out impossible examples instead of failing")
     learn.add_argument("--json", action="store_true", help="print a JSON summary")
-    learn.set_defaults(run=_learn)
-    from doorlog.door.commands import add_door_commands
-
-    add_door_commands(commands, learn)
+    learn.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
+    learn.set_defaults(run=_learn, learn_formats={})
+    if with_applications:
+        _add_applications(commands, learn)
     return parser
 
 
+def _add_applications(commands: argparse._SubParsersAction,
+                      learn: argparse.ArgumentParser) -> None:
+    from importlib.metadata import entry_points
+
+    for entry in entry_points(group=APPLICATIONS):
+        try:
+            register = entry.load()
+        except (ImportError, AttributeError) as error:
+            print(f"doorlog: application {entry.name} ({entry.value}) cannot be loaded: "
+                  f"{error}", file=sys.stderr)
+            continue
+        register(CommandLine(commands, learn, entry.name))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    args = _parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    command = next((a for a in argv if not a.startswith("-")), None)
+    args = _parser(with_applications=command not in ENGINE_ONLY).parse_args(argv)
     try:
         return args.run(args)
     except DoorlogError as error:

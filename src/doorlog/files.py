@@ -8,8 +8,27 @@ from pathlib import Path
 from doorlog.errors import InvalidFileError
 
 
+def check_writable(path: str | Path) -> None:
+    """Raise InvalidFileError now if ``path`` could not be written later: its
+    folder is missing or read-only, or it is a folder.  A command checks its
+    output paths before a long run, not after."""
+    target = Path(path)
+    folder = target.parent
+    if target.is_dir():
+        raise InvalidFileError(f"Cannot write {target}: it is a folder")
+    if not folder.is_dir():
+        raise InvalidFileError(f"Cannot write {target}: no folder {folder}")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise InvalidFileError(f"Cannot write {target}: the folder {folder} is not writable")
+
+
 def write_atomically(path: str | Path, data: str | bytes) -> None:
-    """Write ``data`` to a temporary file beside ``path``, then rename it over ``path``."""
+    """Write ``data`` to a temporary file beside ``path``, then rename it over ``path``.
+
+    The file gets the mode a plain ``open(path, "w")`` would give it: an existing
+    file's own, else 0666 less the umask (a temporary file is created 0600, and
+    a rename keeps that).
+    """
     import tempfile  # only on the way out: it costs start-up time every command pays
 
     target = Path(path)
@@ -19,6 +38,7 @@ def write_atomically(path: str | Path, data: str | bytes) -> None:
     except OSError as error:
         raise InvalidFileError(f"Cannot write {target}: {error.strerror}") from None
     try:
+        os.chmod(temporary, _file_mode(target))
         with os.fdopen(handle, mode, **({} if mode == "wb" else {"encoding": "utf-8"})) as out:
             out.write(data)
         os.replace(temporary, target)
@@ -28,3 +48,12 @@ def write_atomically(path: str | Path, data: str | bytes) -> None:
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise
+
+
+def _file_mode(target: Path) -> int:
+    try:
+        return target.stat().st_mode & 0o7777
+    except OSError:
+        umask = os.umask(0)  # the only way to read it; set straight back
+        os.umask(umask)
+        return 0o666 & ~umask

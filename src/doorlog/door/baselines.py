@@ -10,14 +10,16 @@ import random
 from collections import Counter
 from collections.abc import Mapping, Sequence
 
+from doorlog.door.estimator import InvalidInput
+
 
 def _class_order(labels: Sequence[str], classes: Sequence[str] | None) -> list[str]:
     if not labels:
-        raise ValueError("need at least one training label")
+        raise InvalidInput("need at least one training label")
     order = list(classes) if classes is not None else sorted(set(labels))
     unknown = set(labels) - set(order)
     if unknown:
-        raise ValueError(f"labels {sorted(unknown)} are not among the classes {order}")
+        raise InvalidInput(f"labels {sorted(unknown)} are not among the classes {order}")
     return order
 
 
@@ -68,6 +70,6 @@ def expected_random_accuracy(train_labels: Sequence[str], test_labels: Sequence[
     """Mean accuracy of RandomClassifier trained on ``train_labels`` over draws:
     the sum over classes c of p_train(c) * n_test(c) / n_test."""
     if not train_labels or not test_labels:
-        raise ValueError("need at least one training and one test label")
+        raise InvalidInput("need at least one training and one test label")
     train, test = Counter(train_labels), Counter(test_labels)
     return sum(train[c] / len(train_labels) * n / len(test_labels) for c, n in test.items())

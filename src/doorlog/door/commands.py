@@ -1,8 +1,11 @@
-"""The door subcommands of ``doorlog``: ``predict``, ``experiment``, and
-``learn`` from a doors CSV.
+"""The door application's part of ``doorlog``: ``predict``, ``experiment``, and
+``learn`` from a doors CSV, registered through the command line's hook
+(``register``, an entry point of the ``doorlog.applications`` group).
 
 Every fault is a :class:`~doorlog.errors.DoorlogError`, which the CLI prints as
-one line on stderr with exit status 1; output files are written atomically.
+one line on stderr with exit status 1; output files are written atomically,
+and their folders are checked before a long run starts.  The door modules are
+imported by the commands that use them, so registering costs no numpy.
 """
 
 from __future__ import annotations
@@ -14,13 +17,11 @@ import sys
 from typing import TYPE_CHECKING
 
 from doorlog.errors import DoorlogError
-from doorlog.files import write_atomically
+from doorlog.files import check_writable, write_atomically
 
 if TYPE_CHECKING:
     from doorlog.door.features import Thresholds
-
-# The door modules are imported by the commands that use them, so that
-# ``doorlog query``, which registers these commands too, does not load them.
+    from doorlog.door.model import DoorAnswers, DoorModel
 
 
 def default_data() -> pathlib.Path:
@@ -31,35 +32,33 @@ def default_data() -> pathlib.Path:
     return pathlib.Path(str(resources.files("doorlog") / "data" / "doors.csv"))
 
 
-def add_door_commands(commands: argparse._SubParsersAction,
-                      learn: argparse.ArgumentParser) -> None:
-    """Register ``predict`` and ``experiment``; give ``learn`` ``--thresholds``."""
-    learn.add_argument("--thresholds", help="JSON file of discretiser cut points "
-                       "(for a .csv examples file)")
-    predict = commands.add_parser("predict", help="MAP action and action point of doors")
-    predict.add_argument("model", help="learnt door model (doorlog learn ... -o FILE)")
+def register(cli) -> None:
+    """Add the door commands to ``doorlog`` (``cli`` is a ``doorlog.cli.CommandLine``)."""
+    learn = cli.add_learn_format(".csv", learn_csv_command, "a doors CSV (columns of "
+                                 "data/doors.csv), discretised; the model may be a theory "
+                                 "name (door, door_paper)")
+    learn.add_argument("--thresholds", help="JSON file of discretiser cut points")
+    predict = cli.add_command("predict", help="MAP action and action point of doors")
+    predict.add_argument("model", help="learnt door model (doorlog learn ... -o FILE), or a "
+                         "theory (door, door_paper, or a file with t(_) parameters), learnt "
+                         "on the shipped doors and cached")
     predict.add_argument("--door", nargs=4, type=float, metavar=("XMIN", "YMIN", "XMAX", "YMAX"))
     predict.add_argument("--handle", nargs=4, type=float,
                          metavar=("XMIN", "YMIN", "XMAX", "YMAX"))
-    predict.add_argument("--csv", help="doors CSV (columns of data/doors.csv; labels optional)")
+    predict.add_argument("--csv", help="doors CSV (columns of data/doors.csv; with labels, "
+                         "the accuracy and confusion matrices are reported too)")
     predict.add_argument("--json", action="store_true", help="print JSON")
+    predict.add_argument("-o", "--output", help="write the predictions here, not to stdout")
     predict.add_argument("--thresholds", help="JSON file of discretiser cut points "
                          "(default: the ones the model was learnt with)")
     predict.set_defaults(run=predict_command)
-    experiment = commands.add_parser("experiment",
-                                     help="the paper's evaluation (Tables 2 and 3)")
-    experiment.add_argument("--data",
-                            help="doors CSV (default: the 60 doors shipped with doorlog)")
-    experiment.add_argument("--splits", type=int, default=5)
-    experiment.add_argument("--seed", type=int, default=0)
-    experiment.add_argument("--json", metavar="OUT", help="write the results as JSON here")
-    experiment.add_argument("--plot", metavar="OUT.png", help="bar charts and confusion "
-                            "matrices (needs matplotlib)")
-    experiment.add_argument("--thresholds", help="JSON file of discretiser cut points")
-    experiment.set_defaults(run=experiment_command)
+    from doorlog.door.experiment_command import add_experiment_command
+
+    add_experiment_command(cli.add_command("experiment",
+                                           help="the paper's evaluation (Tables 2 and 3)"))
 
 
-def _thresholds(args: argparse.Namespace) -> Thresholds | None:
+def thresholds_option(args: argparse.Namespace) -> Thresholds | None:
     from doorlog.door.features import Thresholds
 
     return Thresholds.from_file(args.thresholds) if getattr(args, "thresholds", None) else None
@@ -67,28 +66,32 @@ def _thresholds(args: argparse.Namespace) -> Thresholds | None:
 
 def learn_csv_command(args: argparse.Namespace) -> int:
     """``doorlog learn THEORY doors.csv``: discretise, learn, smooth, write."""
-    from doorlog.door.data import load_doors
+    from doorlog.door.data import read_table
     from doorlog.door.model import DoorModel
 
-    doors = load_doors(args.examples)
-    model = DoorModel(args.model, thresholds=_thresholds(args), max_iter=args.max_iter,
+    if args.output:
+        check_writable(args.output)
+    table = read_table(args.examples)
+    model = DoorModel(args.model, thresholds=thresholds_option(args), max_iter=args.max_iter,
                       min_improvement=args.min_improvement, seed=args.seed,
-                      knowledge=args.knowledge).fit(doors)
-    summary = model.summary
+                      knowledge=args.knowledge).fit(table)
+    summary = model.summary_
     if args.output:
         model.save(args.output)
     if args.json:
         sys.stdout.write(json.dumps({
-            "doors": summary.doors, "iterations": summary.iterations,
-            "log_likelihood": summary.log_likelihood,
+            "doors": summary.doors, "distinct": summary.distinct,
+            "iterations": summary.iterations, "log_likelihood": summary.log_likelihood,
             "repaired": {k: list(v) for k, v in summary.repaired.items()},
             "unsupported": summary.unsupported}, indent=1) + "\n")
         return 0
     if not args.output:
-        sys.stdout.write(model.program_text)
-    for door, features in summary.repaired.items():
+        sys.stdout.write(model.program_text_)
+    for door, features in list(summary.repaired.items())[:20]:
         sys.stdout.write(f"door {door} contradicts the theory: learnt with "
                          f"{', '.join(features)} unobserved\n")
+    if len(summary.repaired) > 20:
+        sys.stdout.write(f"... and {len(summary.repaired) - 20} more doors like these\n")
     if summary.unsupported:
         sys.stdout.write(f"{len(summary.unsupported)} parameters had no training door "
                          "(smoothed to uniform)\n")
@@ -98,34 +101,83 @@ def learn_csv_command(args: argparse.Namespace) -> int:
 
 
 def predict_command(args: argparse.Namespace) -> int:
-    from doorlog.door.data import doors_from_rows, load_doors
-    from doorlog.door.model import DoorModel
+    from doorlog.door.data import read_table, table_from_rows
+    from doorlog.door.rows import CommandLineRows
 
     if args.csv and (args.door or args.handle):
         raise DoorlogError("give either --csv or --door and --handle, not both")
-    if args.csv:
-        doors = load_doors(args.csv, require_labels=False)
-    elif args.door and args.handle:
-        names = ("xmin", "ymin", "xmax", "ymax")
-        row = {"id": "door"} | {f"door_{n}": v for n, v in zip(names, args.door, strict=True)}
-        row |= {f"handle_{n}": v for n, v in zip(names, args.handle, strict=True)}
-        doors = doors_from_rows([row], source="--door/--handle", require_labels=False)
-    else:
+    if not args.csv and not (args.door and args.handle):
         raise DoorlogError("give the door with --door XMIN YMIN XMAX YMAX and --handle "
                            "XMIN YMIN XMAX YMAX, or many doors with --csv FILE")
-    predictions = DoorModel.from_file(args.model, _thresholds(args)).predict_doors(doors)
-    if args.json:
-        data = [p.to_dict() for p in predictions]
-        sys.stdout.write(json.dumps(data if args.csv else data[0], indent=1) + "\n")
-    elif args.csv:
-        sys.stdout.write("id,action,p_action,action_point,p_action_point,unobserved\n")
-        for p in predictions:
-            sys.stdout.write(f"{p.door_id},{p.action},{p.action_probabilities[p.action]:.6f},"
-                             f"{p.action_point},{p.point_probabilities[p.action_point]:.6f},"
-                             f"{' '.join(p.unobserved)}\n")
+    if args.output:
+        check_writable(args.output)
+    model = load_model(args.model, thresholds_option(args))
+    if args.csv:
+        table = read_table(args.csv, require_labels=False)
     else:
-        sys.stdout.write(_describe(predictions[0]))
+        row = {f"door_{end}": v for end, v in zip(ENDS, args.door, strict=True)}
+        row |= {f"handle_{end}": v for end, v in zip(ENDS, args.handle, strict=True)}
+        table = table_from_rows([row], CommandLineRows(), require_labels=False)
+    answers = model.answer(table)
+    summary = _accuracy(table, answers) if args.csv else None
+    if args.json:
+        predictions = [p.to_dict() for p in answers.predictions()]
+        data = predictions[0] if not args.csv else (
+            {"predictions": predictions} | (summary.to_dict() if summary else {}))
+        output = json.dumps(data, indent=1) + "\n"
+    elif args.csv:
+        output = _csv_lines(answers)
+    else:
+        output = _describe(answers.predictions()[0])
+    if args.output:
+        write_atomically(args.output, output)
+    else:
+        sys.stdout.write(output)
+    if summary and not args.json:
+        (sys.stdout if args.output else sys.stderr).write(summary.text())
     return 0
+
+
+ENDS = ("xmin", "ymin", "xmax", "ymax")
+
+
+def load_model(name: str, thresholds: Thresholds | None) -> DoorModel:
+    """A learnt model file; or a theory (a shipped name, or a file with ``t(...)``
+    parameters), learnt on the shipped doors -- once: the learnt model is cached
+    (see :func:`doorlog.door.cache.learnt_theory`)."""
+    from doorlog.door.cache import learnt_theory
+    from doorlog.door.model import DoorModel, TheoryNotFound, is_theory_file, theory_path
+
+    path = pathlib.Path(name)
+    if path.is_file() and not is_theory_file(path):
+        return DoorModel.from_file(path, thresholds)
+    try:
+        theory = theory_path(name)
+    except TheoryNotFound:
+        raise TheoryNotFound(f"no model or theory file {name} (shipped theories: door, "
+                             "door_paper)") from None
+    return learnt_theory(theory, default_data(), thresholds)
+
+
+def _csv_lines(answers: DoorAnswers) -> str:
+    from doorlog.door.data import ACTION_POINTS, ACTIONS
+
+    rows = range(len(answers))
+    p_action = answers.action_proba[rows, answers.action]
+    p_point = answers.point_given_action[rows, answers.point]
+    lines = ["id,action,p_action,action_point,p_action_point,unobserved\n"]
+    lines += [f"{door_id},{ACTIONS[a]},{pa:.6f},{ACTION_POINTS[p]},{pp:.6f},{' '.join(u)}\n"
+              for door_id, a, pa, p, pp, u in zip(answers.ids, answers.action, p_action,
+                                                  answers.point, p_point, answers.unobserved,
+                                                  strict=True)]
+    return "".join(lines)
+
+
+def _accuracy(table, answers: DoorAnswers):
+    """The accuracy and confusion of the doors that carry labels (None if none do)."""
+    from doorlog.door.report import LabelledAccuracy
+
+    return LabelledAccuracy.of(table, answers)
 
 
 def _describe(prediction) -> str:
@@ -139,42 +191,3 @@ def _describe(prediction) -> str:
         lines.append(f"impossible under the model as measured: answered with "
                      f"{', '.join(prediction.unobserved)} unobserved")
     return "\n".join(lines) + "\n"
-
-
-def experiment_command(args: argparse.Namespace) -> int:
-    from doorlog.door.data import load_doors
-    from doorlog.door.experiment import run_experiment
-    from doorlog.door.report import format_report, write_plot
-
-    if args.plot:
-        try:
-            import matplotlib  # noqa: F401
-        except ImportError:
-            raise DoorlogError("--plot needs matplotlib: pip install 'doorlog[plot]'") \
-                from None
-    doors = load_doors(args.data or default_data())
-    result = run_experiment(doors, splits=args.splits, seed=args.seed,
-                            thresholds=_thresholds(args), progress=_progress(args.splits))
-    sys.stdout.write(format_report(result))
-    if args.json:
-        write_atomically(args.json, json.dumps(result.to_dict(), indent=1) + "\n")
-    if args.plot:
-        write_plot(result, args.plot)
-    return 0
-
-
-def _progress(splits: int):
-    """A tqdm bar on a terminal when tqdm is installed (the ``progress`` extra)."""
-    if not sys.stderr.isatty():
-        return None
-    try:
-        from tqdm import tqdm
-    except ImportError:
-        return None
-    bar = tqdm(total=splits * 5, desc="experiment", unit="split", file=sys.stderr)
-
-    def advance(method: str, split: int) -> None:
-        bar.set_postfix(method=method)
-        bar.update(1)
-
-    return advance

@@ -3,32 +3,53 @@
 ``load_doors`` reads the project's CSV (``data/doors.csv``, described in
 ``data/README.md``); ``doors_from_rows`` takes rows a Python user already has
 (dicts keyed by the same column names).  Every row is checked, and the first bad
-row stops loading with a :class:`DataError` that names the file, the row as a
-spreadsheet numbers it (the header is row 1, the first door row 2) and the
-column: nothing is dropped, clipped or guessed.
+row stops loading with a :class:`DataError` that names the row as its user
+knows it (:mod:`doorlog.door.rows`: the CSV row as a spreadsheet numbers it,
+the list position, the DataFrame index) and the column: nothing is dropped,
+clipped or guessed.  An ``id`` column is optional; a row without one is called
+by its name (``row 5``, its position, its index label).
+
+Doors are checked and held column by column (:class:`DoorTable`), so 100,000
+rows cost a few numpy passes, not 100,000 Python checks; the error is the same
+as a row-by-row check would give: the first failing check, in the order of
+``TableChecks``, of the first row that fails any.
 """
 
 from __future__ import annotations
 
 import csv
-import math
 import pathlib
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
-from doorlog.errors import DoorlogError
+import numpy as np
+
+from doorlog.door.rows import (
+    BOX_COLUMNS,
+    LABEL_COLUMNS,
+    BadBox,
+    BadCoordinate,
+    BadRow,
+    CsvRows,
+    DataError,
+    EmptyBox,
+    HandleOutsideDoor,
+    MissingColumn,
+    RowNames,
+    UnknownLabel,
+)
+
+__all__ = ["ACTIONS", "ACTION_POINTS", "BOX_COLUMNS", "LABEL_COLUMNS", "MIN_HANDLE_INSIDE",
+           "MIN_SIDE", "BadBox", "BadCoordinate", "BadRow", "Box", "DataError", "Door",
+           "DoorTable", "EmptyBox", "HandleOutsideDoor", "MissingColumn", "UnknownLabel",
+           "doors_from_rows", "load_doors", "read_table", "table_from_columns",
+           "table_from_rows"]
 
 ACTIONS: tuple[str, ...] = ("in", "out", "left", "right", "up", "down", "turnc", "turncc")
 """The paper's eight opening actions (ProbLog atoms, in the paper's order)."""
 
 ACTION_POINTS: tuple[str, ...] = ("up", "down", "left", "right", "center")
 """Where on the handle the robot acts (ProbLog atoms, in the paper's order)."""
-
-BOX_COLUMNS: tuple[str, ...] = (
-    "door_xmin", "door_ymin", "door_xmax", "door_ymax",
-    "handle_xmin", "handle_ymin", "handle_xmax", "handle_ymax",
-)
-LABEL_COLUMNS: tuple[str, ...] = ("action", "action_point")
 
 MIN_HANDLE_INSIDE = 0.8
 """Least share of the handle box's area that must lie inside the door box.
@@ -41,41 +62,22 @@ stricter 90% would reject real, correctly labelled doors; anything much lower
 would let through a handle that belongs to a neighbouring door.
 """
 
+MIN_SIDE = 1e-9
+"""Smallest side a box may have, relative to max(1, its largest |coordinate|).
 
-class DataError(DoorlogError):
-    """A door row that cannot be used: the message names file, row and column."""
+Coordinates are pixels, or fractions of the image for normalised detections;
+a side of a billionth of either is no measurement, and the features -- ratios
+of sides -- would be rounding noise (or 0/0, as a 1e-300 box's area was).
+"""
 
-    def __init__(self, problem: str, source: str, row: int | None = None,
-                 column: str | None = None):
-        self.source = source
-        self.row = row
-        self.column = column
-        where = source + (f", row {row}" if row else "") + (f", column {column}" if column else "")
-        super().__init__(f"{where}: {problem}")
+class _Missing:
+    """A cell the row does not have (a short CSV row, a dict without the key)."""
 
-
-class MissingColumn(DataError):
-    """A required column is absent from the header or from a row."""
+    def __repr__(self) -> str:
+        return "<missing>"
 
 
-class BadCoordinate(DataError):
-    """A box coordinate that is empty, not a number, or not finite."""
-
-
-class EmptyBox(DataError):
-    """A box whose minimum is not below its maximum (xmin >= xmax or ymin >= ymax)."""
-
-
-class HandleOutsideDoor(DataError):
-    """Less than MIN_HANDLE_INSIDE of the handle box lies inside the door box."""
-
-
-class UnknownLabel(DataError):
-    """An action or action point outside ACTIONS / ACTION_POINTS, or a missing one."""
-
-
-class BadRow(DataError):
-    """A row with more cells than the header, or an empty or duplicate id."""
+ABSENT = _Missing()
 
 
 @dataclass(frozen=True, slots=True)
@@ -123,176 +125,384 @@ class Door:
     metadata: Mapping[str, str] = field(default_factory=dict, compare=False, hash=False)
 
 
-def load_doors(
-    path: str | pathlib.Path,
-    *,
-    require_labels: bool = True,
-    min_inside: float = MIN_HANDLE_INSIDE,
-) -> list[Door]:
+@dataclass(frozen=True, eq=False)
+class DoorTable:
+    """Checked doors, column by column: what the door model reads.
+
+    ``boxes`` is ``(n, 8)`` in ``BOX_COLUMNS`` order; labels are None where a
+    row has none; ``extra`` holds every other column as given, turned into
+    text only when a :class:`Door` is built from it.
+    """
+
+    ids: list[str]
+    boxes: np.ndarray
+    actions: list[str | None]
+    points: list[str | None]
+    names: RowNames
+    extra: Mapping[str, Sequence[object]] = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+    @property
+    def labelled(self) -> bool:
+        """Whether every door has both labels."""
+        return None not in self.actions and None not in self.points
+
+    def require_labels(self) -> None:
+        """Raise UnknownLabel for the first door without a label."""
+        for column, labels in zip(LABEL_COLUMNS, (self.actions, self.points), strict=True):
+            if None in labels:
+                raise self.names.error(UnknownLabel, "the label is empty (training doors "
+                                       "need one)", labels.index(None), column)
+
+    def door(self, i: int) -> Door:
+        door, handle = (Box(*map(float, self.boxes[i, k:k + 4])) for k in (0, 4))
+        metadata = {name: _text(cells[i]) for name, cells in self.extra.items()}
+        return Door(self.ids[i], door, handle, self.actions[i], self.points[i], metadata)
+
+    def doors(self) -> list[Door]:
+        return [self.door(i) for i in range(len(self))]
+
+    @classmethod
+    def from_doors(cls, doors: Sequence[Door], names: RowNames | None = None) -> DoorTable:
+        """A table of doors already checked (their boxes and labels as they are)."""
+        boxes = np.array([[d.door.xmin, d.door.ymin, d.door.xmax, d.door.ymax,
+                           d.handle.xmin, d.handle.ymin, d.handle.xmax, d.handle.ymax]
+                          for d in doors], dtype=float).reshape(len(doors), 8)
+        keys = sorted({k for d in doors for k in d.metadata})
+        extra = {k: [d.metadata.get(k, "") for d in doors] for k in keys}
+        return cls([d.id for d in doors], boxes, [d.action for d in doors],
+                   [d.action_point for d in doors], names or RowNames("doors"), extra)
+
+    def take(self, positions: Sequence[int]) -> DoorTable:
+        """The doors at these positions (messages still name them as before)."""
+        index = list(positions)
+        names = _Renumbered(self.names, index)
+        return DoorTable([self.ids[i] for i in index], self.boxes[index],
+                         [self.actions[i] for i in index], [self.points[i] for i in index],
+                         names, {k: [v[i] for i in index] for k, v in self.extra.items()})
+
+
+class _Renumbered(RowNames):
+    """A subset's positions named as the rows they came from."""
+
+    def __init__(self, names: RowNames, positions: list[int]):
+        super().__init__(names.source)
+        self.inner, self.positions = names, positions
+
+    def key(self, position: int) -> int | str | None:
+        return self.inner.key(self.positions[position])
+
+    def where(self, position: int | None, column: str | None = None) -> str:
+        return self.inner.where(None if position is None else self.positions[position], column)
+
+    def row_name(self, position: int) -> str:
+        return self.inner.row_name(self.positions[position])
+
+    def error(self, kind: type[DataError], problem: str, position: int | None,
+              column: str | None = None) -> DataError:
+        return self.inner.error(kind, problem,
+                                None if position is None else self.positions[position], column)
+
+
+# --- reading ------------------------------------------------------------------------
+
+def load_doors(path: str | pathlib.Path, *, require_labels: bool = True,
+               min_inside: float = MIN_HANDLE_INSIDE) -> list[Door]:
     """Read and check every row of a doors CSV (UTF-8, header on line 1).
 
     With ``require_labels=False`` (doors to predict) the label columns may be
     absent or empty; a label that is given must still be a known one.  Blank
     lines are skipped (they hold no door) but still counted in row numbers.
     """
+    return read_table(path, require_labels=require_labels, min_inside=min_inside).doors()
+
+
+def read_table(path: str | pathlib.Path, *, require_labels: bool = True,
+               min_inside: float = MIN_HANDLE_INSIDE) -> DoorTable:
+    """:func:`load_doors`, as a :class:`DoorTable`."""
     source = str(path)
     try:
         with pathlib.Path(path).open(newline="", encoding="utf-8-sig") as handle:
-            rows = _read_rows(csv.reader(handle), source, require_labels)
+            header, lines, cells = _read_rows(csv.reader(handle), source, require_labels)
     except OSError as error:
         raise DataError(f"cannot read the file ({error.strerror or error})", source) from None
     except UnicodeDecodeError:
         raise DataError("the file is not UTF-8 text", source) from None
-    return _doors(rows, source, require_labels, min_inside)
+    columns = dict(zip(header, zip(*cells, strict=True), strict=True)) if cells else {
+        name: () for name in header}
+    return table_from_columns(columns, len(lines), CsvRows(source, lines),
+                              require_labels=require_labels, min_inside=min_inside)
 
 
-def doors_from_rows(
-    rows: Iterable[Mapping[str, object]],
-    *,
-    source: str = "<rows>",
-    require_labels: bool = True,
-    min_inside: float = MIN_HANDLE_INSIDE,
-) -> list[Door]:
-    """Check rows already parsed into dicts (values: text or numbers).
-
-    Rows are numbered as they would be in a CSV written from them: the first
-    row is row 2, after the header.
-    """
-    return _doors(((number, row) for number, row in enumerate(rows, start=2)),
-                  source, require_labels, min_inside)
-
-
-def _read_rows(reader, source: str, require_labels: bool) -> list[tuple[int, dict]]:
-    """(spreadsheet row number, cells by column) for each non-blank row."""
+def _read_rows(reader, source: str, require_labels: bool):
+    """(header, spreadsheet row numbers, padded cells) of the non-blank rows."""
     header = next(reader, None)
     if header is None:
-        raise MissingColumn("the file is empty; it needs a header row", source, 1, "id")
+        raise MissingColumn("the file is empty; it needs a header row", f"{source}, row 1", 1)
     header = [name.strip() for name in header]
     _check_header(header, source, require_labels)
-    rows = []
+    lines, rows = [], []
     line = reader.line_num + 1
     try:
         for cells in reader:
-            if any(cell.strip() for cell in cells):
-                rows.append((line, _cells_to_dict(header, cells, source, line)))
+            if cells and (cells[0].strip() or "".join(cells).strip()):
+                if len(cells) > len(header):
+                    raise BadRow(f"the row has {len(cells)} cells but the header only "
+                                 f"{len(header)}", f"{source}, row {line}", line)
+                if len(cells) < len(header):
+                    cells = cells + [ABSENT] * (len(header) - len(cells))
+                lines.append(line)
+                rows.append(cells)
             line = reader.line_num + 1
     except csv.Error as error:
-        raise BadRow(f"not readable as CSV ({error})", source, line) from None
-    return rows
+        raise BadRow(f"not readable as CSV ({error})", f"{source}, row {line}", line) from None
+    return header, lines, rows
 
 
 def _check_header(header: list[str], source: str, require_labels: bool) -> None:
-    required = ("id", *BOX_COLUMNS, *(LABEL_COLUMNS if require_labels else ()))
-    for column in required:
+    where = f"{source}, row 1"
+    for column in (*BOX_COLUMNS, *(LABEL_COLUMNS if require_labels else ())):
         if column not in header:
-            raise MissingColumn("the header has no such column", source, 1, column)
+            raise MissingColumn("the header has no such column", f"{where}, column {column}",
+                                1, column)
     seen: set[str] = set()
     for name in header:
         if name in seen:
-            raise BadRow("the header names this column twice", source, 1, name)
+            raise BadRow("the header names this column twice", f"{where}, column {name}",
+                         1, name)
         seen.add(name)
 
 
-def _cells_to_dict(header: list[str], cells: list[str], source: str, line: int) -> dict:
-    if len(cells) > len(header):
-        raise BadRow(f"the row has {len(cells)} cells but the header only {len(header)}",
-                     source, line, None)
-    return dict(zip(header, cells, strict=False))
+def doors_from_rows(rows: Iterable[Mapping[str, object]], *, source: str = "rows",
+                    require_labels: bool = True,
+                    min_inside: float = MIN_HANDLE_INSIDE) -> list[Door]:
+    """Check rows already parsed into dicts (values: text or numbers); errors name a
+    row by its position in ``rows``, counted from 0 (``rows[3], column door_xmin``)."""
+    return table_from_rows(rows, RowNames(source), require_labels=require_labels,
+                           min_inside=min_inside).doors()
 
 
-def _doors(numbered_rows: Iterable[tuple[int, Mapping[str, object]]], source: str,
-           require_labels: bool, min_inside: float) -> list[Door]:
-    doors: list[Door] = []
-    first_row_of: dict[str, int] = {}
-    for number, row in numbered_rows:
-        door = _door(row, source, number, require_labels, min_inside)
-        if door.id in first_row_of:
-            raise BadRow(f"id {door.id!r} is already used on row {first_row_of[door.id]}",
-                         source, number, "id")
-        first_row_of[door.id] = number
-        doors.append(door)
-    return doors
+def table_from_rows(rows: Iterable[Mapping[str, object]], names: RowNames, *,
+                    require_labels: bool = True,
+                    min_inside: float = MIN_HANDLE_INSIDE) -> DoorTable:
+    """:func:`doors_from_rows`, as a :class:`DoorTable` named by ``names``."""
+    rows = list(rows)
+    keys = list(dict.fromkeys(k for row in rows for k in row))
+    columns = {k: [row.get(k, ABSENT) for row in rows] for k in keys}
+    return table_from_columns(columns, len(rows), names, require_labels=require_labels,
+                              min_inside=min_inside)
 
 
-def _door(row: Mapping[str, object], source: str, number: int,
-          require_labels: bool, min_inside: float) -> Door:
-    identifier = _text(row, "id", source, number, required=True)
-    if not identifier:
-        raise BadRow("the id is empty", source, number, "id")
-    door = _box(row, "door", source, number)
-    handle = _box(row, "handle", source, number)
-    inside = handle.overlap_area(door) / handle.area
-    if inside < min_inside - 1e-9:
-        raise HandleOutsideDoor(
-            f"only {inside:.1%} of the handle box lies inside the door box "
-            f"(at least {min_inside:.0%} must)", source, number, _overhanging_side(door, handle))
-    action = _label(row, "action", ACTIONS, source, number, require_labels)
-    point = _label(row, "action_point", ACTION_POINTS, source, number, require_labels)
+def table_from_columns(columns: Mapping[str, Sequence[object]], n: int, names: RowNames, *,
+                       require_labels: bool = True,
+                       min_inside: float = MIN_HANDLE_INSIDE) -> DoorTable:
+    """Check ``n`` rows given column by column (a column may be absent, a cell
+    ``ABSENT``) and hold them as a table; raise the first row's first fault."""
+    checks = TableChecks(n, names)
+    ids = checks.ids(columns.get("id"))
+    boxes = np.empty((n, len(BOX_COLUMNS)))
+    for start, prefix in ((0, "door"), (4, "handle")):
+        for j in range(start, start + 4):
+            boxes[:, j] = checks.coordinates(columns.get(BOX_COLUMNS[j]), BOX_COLUMNS[j])
+        checks.box(boxes[:, start:start + 4], prefix)
+    checks.inside(boxes, min_inside)
+    actions = checks.labels(columns.get("action"), "action", ACTIONS, require_labels)
+    points = checks.labels(columns.get("action_point"), "action_point", ACTION_POINTS,
+                           require_labels)
+    checks.unique(ids)
+    checks.raise_first()
     known = {"id", *BOX_COLUMNS, *LABEL_COLUMNS}
-    metadata = {str(k): "" if v is None else str(v).strip()
-                for k, v in row.items() if k not in known}
-    return Door(identifier, door, handle, action, point, metadata)
+    extra = {str(k): v for k, v in columns.items() if k not in known}
+    return DoorTable(ids, boxes, actions, points, names, extra)
 
 
-def _overhanging_side(door: Box, handle: Box) -> str:
+# --- checks ---------------------------------------------------------------------------
+
+class TableChecks:
+    """Every row check, one numpy pass per check, in a row's order: id, the door
+    box's coordinates and shape, the handle box's, the handle inside the door,
+    the two labels, a unique id.  ``raise_first`` raises the error a row-by-row
+    check would raise: the first failing check of the first failing row."""
+
+    def __init__(self, n: int, names: RowNames):
+        self.n, self.names = n, names
+        self._failures: list[tuple[np.ndarray, object]] = []
+
+    def fail(self, bad: np.ndarray, describe) -> None:
+        """Record a check: ``bad`` flags rows, ``describe(i)`` gives row i's error."""
+        if bad.any():
+            self._failures.append((bad, describe))
+
+    def raise_first(self) -> None:
+        if not self._failures:
+            return
+        first = min(int(np.argmax(bad)) for bad, _ in self._failures)
+        describe = next(d for bad, d in self._failures if bad[first])
+        raise describe(first)
+
+    def _cell_errors(self, problems: dict[int, tuple[type[DataError], str]],
+                     column: str | None) -> None:
+        bad = np.zeros(self.n, dtype=bool)
+        bad[list(problems)] = True
+        self.fail(bad, lambda i: self.names.error(*problems[i], i, column))
+
+    def ids(self, cells: Sequence[object] | None) -> list[str]:
+        if cells is None:
+            return [self.names.default_id(i) for i in range(self.n)]
+        if set(map(type, cells)) <= {str}:
+            ids = [cell.strip() for cell in cells]
+            if "" not in ids:
+                return ids
+        ids, problems = [], {}
+        for i, cell in enumerate(cells):
+            if cell is ABSENT:
+                ids.append(self.names.default_id(i))
+                continue
+            text = _text(cell)
+            if not text:
+                problems[i] = (BadRow, "the id is empty")
+            ids.append(text)
+        self._cell_errors(problems, "id")
+        return ids
+
+    def coordinates(self, cells: Sequence[object] | None, column: str) -> np.ndarray:
+        """The column as floats; NaN where a cell is missing or bad (and recorded)."""
+        if cells is None:
+            cells = [ABSENT] * self.n
+        try:
+            if bool in set(map(type, cells)):
+                raise TypeError
+            values = np.array([float(c) for c in cells], dtype=float)
+        except (TypeError, ValueError):
+            values = np.full(self.n, np.nan)
+            problems = {}
+            for i, cell in enumerate(cells):
+                value, problem = _coordinate(cell)
+                if problem is None:
+                    values[i] = value
+                else:
+                    problems[i] = problem
+            self._cell_errors(problems, column)
+        else:
+            self.fail(~np.isfinite(values),
+                      lambda i: self.names.error(*_coordinate(cells[i])[1], i, column))
+        return values
+
+    def box(self, box: np.ndarray, prefix: str) -> None:
+        xmin, ymin, xmax, ymax = box.T
+        for low, high, axis in ((xmin, xmax, "x"), (ymin, ymax, "y")):
+            self.fail(low >= high, lambda i, low=low, high=high, axis=axis: self.names.error(
+                EmptyBox, f"{prefix}_{axis}min ({low[i]:g}) must be below {prefix}_{axis}max "
+                f"({high[i]:g})", i, f"{prefix}_{axis}min"))
+        scale = np.maximum(1.0, np.abs(box).max(axis=1)) if len(box) else np.ones(0)
+        with np.errstate(over="ignore", invalid="ignore"):
+            for side, name in ((xmax - xmin, "wide"), (ymax - ymin, "high")):
+                self.fail(~np.isfinite(side) & ~np.isnan(box).any(axis=1),
+                          lambda i, side=side, name=name: self.names.error(
+                              BadBox, f"the {prefix} box is too large: how {name} it is "
+                              "overflows a float", i))
+                self.fail(side < MIN_SIDE * scale, lambda i, side=side, name=name:
+                          self.names.error(BadBox, f"the {prefix} box is only {side[i]:g} "
+                                           f"{name}: too small to measure (a side must be at "
+                                           f"least {MIN_SIDE * scale[i]:g}, a billionth of "
+                                           "the box's scale)", i))
+
+    def inside(self, boxes: np.ndarray, min_inside: float) -> None:
+        """Share of the handle's area inside the door, as a product of the two
+        axes' shares (an area of two tiny sides would underflow to 0)."""
+        door, handle = boxes[:, :4], boxes[:, 4:]
+        with np.errstate(invalid="ignore", over="ignore"):
+            share = np.ones(len(boxes))
+            for lo, hi in ((0, 2), (1, 3)):
+                overlap = np.minimum(door[:, hi], handle[:, hi]) - np.maximum(door[:, lo],
+                                                                              handle[:, lo])
+                share *= np.maximum(overlap, 0.0) / (handle[:, hi] - handle[:, lo])
+        self.fail(share < min_inside - 1e-9, lambda i: self.names.error(
+            HandleOutsideDoor, f"only {share[i]:.1%} of the handle box lies inside the door "
+            f"box (at least {min_inside:.0%} must)", i, _overhanging_side(door[i], handle[i])))
+
+    def labels(self, cells: Sequence[object] | None, column: str, known: tuple[str, ...],
+               required: bool) -> list[str | None]:
+        if cells is None:
+            cells = [ABSENT] * self.n
+        allowed = set(known)
+        if set(map(type, cells)) <= {str}:  # text (a CSV): check the distinct values only
+            values = [cell.strip() or None for cell in cells]
+            distinct = set(values)
+            if distinct <= allowed | ({None} if not required else set()):
+                return values
+        values = []
+        problems = {}
+        for i, cell in enumerate(cells):
+            if cell is ABSENT and required:
+                problems[i] = (MissingColumn, "the row has no value for this column")
+                values.append(None)
+                continue
+            text = _text(cell)
+            if not text:
+                if required:
+                    problems[i] = (UnknownLabel, "the label is empty (training doors need one)")
+                values.append(None)
+            elif text in allowed:
+                values.append(text)
+            else:
+                problems[i] = (UnknownLabel, f"{text!r} is not one of {', '.join(known)}")
+                values.append(None)
+        self._cell_errors(problems, column)
+        return values
+
+    def unique(self, ids: list[str]) -> None:
+        first: dict[str, int] = {}
+        problems = {}
+        for i, identifier in enumerate(ids):
+            if identifier in first:
+                problems[i] = (BadRow, f"id {identifier!r} is already used on "
+                               f"{self.names.row_name(first[identifier])}")
+            else:
+                first[identifier] = i
+        self._cell_errors(problems, "id")
+
+
+def _overhanging_side(door: np.ndarray, handle: np.ndarray) -> str:
     """The handle column that sticks out furthest past the door box."""
-    overhang = {
-        "handle_xmin": door.xmin - handle.xmin, "handle_ymin": door.ymin - handle.ymin,
-        "handle_xmax": handle.xmax - door.xmax, "handle_ymax": handle.ymax - door.ymax,
-    }
+    overhang = {"handle_xmin": door[0] - handle[0], "handle_ymin": door[1] - handle[1],
+                "handle_xmax": handle[2] - door[2], "handle_ymax": handle[3] - door[3]}
     return max(overhang, key=overhang.__getitem__)
 
 
-def _text(row: Mapping[str, object], column: str, source: str, number: int,
-          required: bool) -> str | None:
-    if column not in row:
-        if required:
-            raise MissingColumn("the row has no value for this column", source, number, column)
-        return None
-    value = row[column]
-    return None if value is None else str(value).strip()
+def _is_blank(cell: object) -> bool:
+    """None, a missing cell, or a missing value of pandas or numpy (NaN, NA)."""
+    if cell is None or cell is ABSENT:
+        return True
+    if isinstance(cell, float):
+        return cell != cell
+    return type(cell).__name__ in ("NAType", "NaTType")
 
 
-def _box(row: Mapping[str, object], prefix: str, source: str, number: int) -> Box:
-    xmin, ymin, xmax, ymax = (_coordinate(row, f"{prefix}_{end}", source, number)
-                              for end in ("xmin", "ymin", "xmax", "ymax"))
-    for low, high, axis in ((xmin, xmax, "x"), (ymin, ymax, "y")):
-        if low >= high:
-            raise EmptyBox(f"{prefix}_{axis}min ({low:g}) must be below "
-                           f"{prefix}_{axis}max ({high:g})", source, number,
-                           f"{prefix}_{axis}min")
-    return Box(xmin, ymin, xmax, ymax)
+def _text(cell: object) -> str:
+    if type(cell) is str:
+        return cell.strip()
+    return "" if _is_blank(cell) else str(cell).strip()
 
 
-def _coordinate(row: Mapping[str, object], column: str, source: str, number: int) -> float:
-    if column not in row:
-        raise MissingColumn("the row has no value for this column", source, number, column)
-    value = row[column]
-    if isinstance(value, bool):
-        raise BadCoordinate(f"{value!r} is not a number", source, number, column)
-    if isinstance(value, int | float):
-        number_value = float(value)
-    else:
-        text = "" if value is None else str(value).strip()
+def _coordinate(cell: object) -> tuple[float, tuple[type[DataError], str] | None]:
+    """A cell as a finite float, or what is wrong with it."""
+    if cell is ABSENT:
+        return np.nan, (MissingColumn, "the row has no value for this column")
+    if isinstance(cell, bool):
+        return np.nan, (BadCoordinate, f"{cell!r} is not a number")
+    if isinstance(cell, str) or _is_blank(cell):
+        text = _text(cell)
         if not text:
-            raise BadCoordinate("the coordinate is empty", source, number, column)
-        try:
-            number_value = float(text)
-        except ValueError:
-            raise BadCoordinate(f"{text!r} is not a number", source, number, column) from None
-    if not math.isfinite(number_value):
-        raise BadCoordinate(f"{value!r} is not a finite number", source, number, column)
-    return number_value
-
-
-def _label(row: Mapping[str, object], column: str, known: tuple[str, ...], source: str,
-           number: int, required: bool) -> str | None:
-    value = _text(row, column, source, number, required=required)
-    if not value:
-        if required:
-            raise UnknownLabel("the label is empty (training doors need one)",
-                               source, number, column)
-        return None
-    if value not in known:
-        raise UnknownLabel(f"{value!r} is not one of {', '.join(known)}", source, number, column)
-    return value
+            return np.nan, (BadCoordinate, "the coordinate is empty")
+    else:
+        text = cell
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        return np.nan, (BadCoordinate, f"{text!r} is not a number")
+    if not np.isfinite(value):
+        return np.nan, (BadCoordinate, f"{cell!r} is not a finite number")
+    return value, None

@@ -1,13 +1,15 @@
-"""The paper's evaluation: five random 30/30 splits, every method on the same splits.
+"""The paper's evaluation: every method on the same splits, every test door recorded.
 
-For each split the methods learn from the 30 training doors and answer the 30
-test doors: the action, then the action point *for the predicted action*.
+For each split (:mod:`doorlog.door.splits`) the methods learn from the
+training doors and answer the test doors: the action, then the action point
+*for the predicted action*.
 
 - ``random``: draws from the training class frequencies (a
   :class:`~doorlog.door.baselines.RandomClassifier`).  Its row and confusion
   matrix are the exact expectation over its draws, from the split's class
   counts (:func:`~doorlog.door.baselines.expected_random_accuracy`), so the
-  table does not depend on one lucky draw.
+  table does not depend on one lucky draw; a test door's "correct" is the
+  probability that the draw is right.
 - ``majority``: the most frequent training action, and the most frequent
   training action point.
 - ``j48``: the C4.5 tree (:class:`~doorlog.door.tree.DecisionTree`, Weka's
@@ -17,14 +19,15 @@ test doors: the action, then the action point *for the predicted action*.
 - ``door_paper`` / ``door``: :class:`~doorlog.door.model.DoorModel` with that
   theory (EM on the training half, MAP inference on the test half).
 
-Splits are drawn by ``random.Random(seed)``: split ``k`` is the next sample of
-60 distinct doors, the first 30 for training and the other 30 for testing, so
-a seed fixes every split for every method.
+Each method's outcome on each test door of each split is kept (a
+:class:`TaskRun` per task and split), so the statistics of
+:mod:`doorlog.door.statistics` -- spread across splits, intervals, the paired
+tests of each relational model against J48 and the majority class -- and the
+per-door JSON come from the same record.
 """
 
 from __future__ import annotations
 
-import random
 import time
 from collections import Counter
 from collections.abc import Callable, Sequence
@@ -32,12 +35,20 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from doorlog.door import paper
 from doorlog.door.baselines import MajorityClassifier, expected_random_accuracy
-from doorlog.door.data import ACTION_POINTS, ACTIONS, Door
+from doorlog.door.data import ACTION_POINTS, ACTIONS, Door, DoorTable
 from doorlog.door.features import FEATURE_VALUES, Thresholds, discretise
 from doorlog.door.model import DoorModel, theory_path
+from doorlog.door.splits import ExperimentError, Split, describe, random_splits
+from doorlog.door.statistics import (
+    PAIRED_TEST,
+    Interval,
+    PairedTest,
+    paired_test,
+    split_interval,
+)
 from doorlog.door.tree import DecisionTree
-from doorlog.errors import DoorlogError
 from doorlog.lfi.parameters import find_parameters
 from doorlog.program import Program
 
@@ -52,27 +63,29 @@ METHODS: dict[str, str] = {
 
 THEORY_METHODS = ("door_paper", "door")
 
-PAPER_FIGURES: dict[str, dict[str, float | None]] = {
-    task: dict.fromkeys(METHODS) for task in ("action", "action_point")}
-"""The paper's published percentages (Tables 2 and 3), by task and method.
+BASELINES = ("j48", "majority")
+"""What each relational model is compared with, door by door."""
 
-None is printed as ``n/a``: the paper's text was not available to this
-project when the experiment was written, and no figure is entered from
-memory.  Fill them in from the paper (per cent) and the tables show them.
-"""
+TASKS = ("action", "action_point")
+CLASSES = {"action": ACTIONS, "action_point": ACTION_POINTS}
 
-
-class ExperimentError(DoorlogError):
-    """An experiment that cannot be run as asked (too few doors, bad sizes)."""
+__all__ = ["METHODS", "ExperimentError", "ExperimentResult", "MethodResult", "Split",
+           "TaskResult", "TaskRun", "free_parameters", "run_experiment"]
 
 
-@dataclass(frozen=True)
-class Split:
-    """One train/test split, as door ids."""
+@dataclass(frozen=True, eq=False)
+class TaskRun:
+    """One method on one task of one split: a row per test door."""
 
-    number: int
-    train: tuple[str, ...]
-    test: tuple[str, ...]
+    truth: list[str]
+    predicted: list[str] | None
+    """None for the random classifier (it draws; its expectation is recorded)."""
+    correct: np.ndarray
+    """1/0 per door (for the random classifier, the probability of a right draw)."""
+    probabilities: np.ndarray
+    """(doors, classes): the method's class probabilities, classes in the paper's order."""
+    confusion: np.ndarray
+    """Counts (expected, for the random classifier): true class by row, predicted by column."""
 
 
 @dataclass
@@ -80,22 +93,21 @@ class TaskResult:
     """One method on one task over all splits."""
 
     classes: tuple[str, ...]
-    correct: list[float] = field(default_factory=list)
-    """Correct test doors per split (an expectation for the random classifier)."""
-    confusion: np.ndarray | None = None
-    """Counts, true class by row, predicted class by column, summed over splits."""
-    tested: int = 0
+    runs: list[TaskRun] = field(default_factory=list)
 
-    def add(self, true: Sequence[str], predicted: Sequence[str]) -> None:
-        matrix = np.zeros((len(self.classes), len(self.classes)))
-        for t, p in zip(true, predicted, strict=True):
-            matrix[self.classes.index(t), self.classes.index(p)] += 1
-        self.add_expected(matrix)
+    @property
+    def correct(self) -> list[float]:
+        """Correct test doors per split (an expectation for the random classifier)."""
+        return [float(run.correct.sum()) for run in self.runs]
 
-    def add_expected(self, matrix: np.ndarray) -> None:
-        self.correct.append(float(np.trace(matrix)))
-        self.tested += int(round(matrix.sum()))
-        self.confusion = matrix if self.confusion is None else self.confusion + matrix
+    @property
+    def tested(self) -> int:
+        return sum(len(run.truth) for run in self.runs)
+
+    @property
+    def confusion(self) -> np.ndarray:
+        """Summed over the splits."""
+        return np.sum([run.confusion for run in self.runs], axis=0)
 
     @property
     def average(self) -> float:
@@ -105,6 +117,10 @@ class TaskResult:
     @property
     def percentage(self) -> float:
         return 100.0 * sum(self.correct) / self.tested
+
+    def percentages(self) -> list[float]:
+        """Per split, per cent of its test doors."""
+        return [100.0 * run.correct.mean() for run in self.runs]
 
     def to_dict(self) -> dict[str, object]:
         return {"total": self.tested, "average": self.average, "percentage": self.percentage,
@@ -185,15 +201,18 @@ class MethodResult:
     def label(self) -> str:
         return METHODS.get(self.name, self.name)
 
-    def to_dict(self) -> dict[str, object]:
-        data = {"label": self.label, "action": self.action.to_dict(),
-                "action_point": self.point.to_dict(), "seconds": self.seconds}
-        if self.remedies is not None:
-            data["remedies"] = self.remedies.to_dict()
-        if self.parameters is not None:
-            data["free_parameters"] = {"action": self.parameters.action,
-                                       "action_point": self.parameters.point}
-        return data
+    def task(self, task: str) -> TaskResult:
+        return self.action if task == "action" else self.point
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """A relational model against a baseline on one task, over the same test doors."""
+
+    method: str
+    baseline: str
+    task: str
+    test: PairedTest
 
 
 @dataclass
@@ -206,48 +225,101 @@ class ExperimentResult:
     def method(self, name: str) -> MethodResult:
         return next(m for m in self.methods if m.name == name)
 
+    @property
+    def design(self) -> str:
+        return describe(self.splits)
+
+    def interval(self, method: MethodResult, task: str) -> Interval:
+        """Mean, spread and 95 % interval of the per-split percentages."""
+        test = float(np.mean([len(s.test) for s in self.splits]))
+        train = float(np.mean([len(s.train) for s in self.splits]))
+        return split_interval(method.task(task).percentages(), test, train)
+
+    def comparisons(self) -> list[Comparison]:
+        """Each relational model against each baseline, per task (those that ran)."""
+        names = {m.name for m in self.methods}
+        return [Comparison(theory, baseline, task, self._paired(theory, baseline, task))
+                for theory in THEORY_METHODS if theory in names
+                for baseline in BASELINES if baseline in names for task in TASKS]
+
+    def comparison(self, method: str, baseline: str, task: str) -> PairedTest | None:
+        return next((c.test for c in self.comparisons() if (c.method, c.baseline, c.task)
+                     == (method, baseline, task)), None)
+
+    def _paired(self, method: str, baseline: str, task: str) -> PairedTest:
+        ours, theirs = self.method(method).task(task), self.method(baseline).task(task)
+        scores: Counter[str] = Counter()
+        for split, a, b in zip(self.splits, ours.runs, theirs.runs, strict=True):
+            for door, x, y in zip(split.test, a.correct, b.correct, strict=True):
+                scores[door] += int(round(x - y))
+        difference = float(np.mean(np.subtract(ours.percentages(), theirs.percentages())))
+        return paired_test(dict(scores), difference, self.seed)
+
     def to_dict(self) -> dict[str, object]:
-        return {"seed": self.seed, "seconds": self.seconds,
-                "splits": [{"train": list(s.train), "test": list(s.test)} for s in self.splits],
+        methods = {}
+        for m in self.methods:
+            data: dict[str, object] = {"label": m.label, "seconds": m.seconds}
+            for task in TASKS:
+                figure = paper.paper_figure(task, m.name)
+                data[task] = m.task(task).to_dict() | self.interval(m, task).to_dict() | {
+                    "paper": None if figure is None else {"avg_success": figure.avg_success,
+                                                          "percent": figure.percent}}
+            if m.remedies is not None:
+                data["remedies"] = m.remedies.to_dict()
+            if m.parameters is not None:
+                data["free_parameters"] = {"action": m.parameters.action,
+                                           "action_point": m.parameters.point}
+            data["doors"] = [self._doors(m, number) for number in range(len(self.splits))]
+            methods[m.name] = data
+        return {"seed": self.seed, "seconds": self.seconds, "design": self.design,
+                "splits": [{"train": list(s.train), "test": list(s.test), "kind": s.kind}
+                           for s in self.splits],
                 "plain_naive_bayes_parameters": PLAIN_NAIVE_BAYES.action,
                 "plain_network_parameters": {"action": PLAIN_NETWORK.action,
                                              "action_point": PLAIN_NETWORK.point},
-                "methods": {m.name: m.to_dict() for m in self.methods},
-                "paper": PAPER_FIGURES}
+                "methods": methods,
+                "comparisons": [{"method": c.method, "baseline": c.baseline, "task": c.task}
+                                | c.test.to_dict() for c in self.comparisons()],
+                "statistics": {"interval": "corrected resampled t (Nadeau and Bengio), 95 %",
+                               "paired_test": PAIRED_TEST},
+                "paper": paper.to_dict()}
 
-
-def paper_splits(doors: Sequence[Door], splits: int = 5, train_size: int = 30,
-                 test_size: int = 30, seed: int = 0) -> list[Split]:
-    """``splits`` random, disjoint train/test samples of the doors (see module doc)."""
-    if splits < 1 or train_size < 1 or test_size < 1:
-        raise ExperimentError("splits, training and test sizes must be at least 1")
-    if len(doors) < train_size + test_size:
-        raise ExperimentError(f"{train_size}/{test_size} splits need {train_size + test_size} "
-                              f"doors, the data has {len(doors)}")
-    rng = random.Random(seed)
-    ids = [door.id for door in doors]
-    result = []
-    for number in range(1, splits + 1):
-        sample = rng.sample(ids, train_size + test_size)
-        result.append(Split(number, tuple(sample[:train_size]), tuple(sample[train_size:])))
-    return result
+    def _doors(self, method: MethodResult, number: int) -> list[dict[str, object]]:
+        """Split ``number``'s test doors: the truth, prediction and probabilities."""
+        rows = []
+        for j, door in enumerate(self.splits[number].test):
+            row: dict[str, object] = {"id": door}
+            for task in TASKS:
+                run = method.task(task).runs[number]
+                row[task] = {"true": run.truth[j],
+                             "predicted": None if run.predicted is None else run.predicted[j],
+                             "correct": float(run.correct[j]),
+                             "probabilities": dict(zip(CLASSES[task],
+                                                       map(float, run.probabilities[j]),
+                                                       strict=True))}
+            rows.append(row)
+        return rows
 
 
 Progress = Callable[[str, int], None]
+"""Called with (method, split number) after each method's split."""
 
 
-def run_experiment(doors: Sequence[Door], *, splits: int = 5, seed: int = 0,
-                   thresholds: Thresholds | None = None,
+def run_experiment(doors: Sequence[Door], splits: Sequence[Split] | None = None, *,
+                   seed: int = 0, thresholds: Thresholds | None = None,
                    methods: Sequence[str] = tuple(METHODS),
-                   train_size: int = 30, test_size: int = 30,
                    progress: Progress | None = None) -> ExperimentResult:
-    """Every method on the same splits; see the module docstring."""
+    """Every method on the same splits (by default the paper's: five random
+    halves drawn with ``seed``); see the module docstring."""
     unknown = [m for m in methods if m not in METHODS]
     if unknown:
         raise ExperimentError(f"unknown methods {unknown} (known: {', '.join(METHODS)})")
     started = time.perf_counter()
-    chosen = paper_splits(doors, splits, train_size, test_size, seed)
+    chosen = list(splits) if splits is not None else random_splits(doors, seed=seed)
     by_id = {door.id: door for door in doors}
+    missing = [i for split in chosen for i in split.train + split.test if i not in by_id]
+    if missing:
+        raise ExperimentError(f"the splits name door {missing[0]!r}, which is not in the data")
     thresholds = thresholds or Thresholds()
     results = []
     for name in methods:
@@ -268,39 +340,50 @@ def run_experiment(doors: Sequence[Door], *, splits: int = 5, seed: int = 0,
 
 def _run_split(name: str, result: MethodResult, train: list[Door], test: list[Door],
                thresholds: Thresholds, seed: int) -> None:
-    true_actions = [d.action for d in test]
-    true_points = [d.action_point for d in test]
+    truths = {"action": [d.action for d in test], "action_point": [d.action_point for d in test]}
     if name == "random":
-        result.action.add_expected(_expected_confusion(
-            [d.action for d in train], true_actions, ACTIONS))
-        result.point.add_expected(_expected_confusion(
-            [d.action_point for d in train], true_points, ACTION_POINTS))
+        for task in TASKS:
+            result.task(task).runs.append(_random_run(
+                [getattr(d, task) for d in train], truths[task], CLASSES[task]))
         return
     if name == "majority":
-        actions = _majority(train, test, "action", ACTIONS)
-        points = _majority(train, test, "action_point", ACTION_POINTS)
+        answers = {task: _majority(train, test, task) for task in TASKS}
     elif name == "j48":
-        actions, points = _tree(train, test, thresholds)
+        answers = _tree(train, test, thresholds)
     else:
-        actions, points = _relational(name, result.remedies, train, test, thresholds, seed)
-    result.action.add(true_actions, actions)
-    result.point.add(true_points, points)
+        answers = _relational(name, result.remedies, train, test, thresholds, seed)
+    for task in TASKS:
+        predicted, probabilities = answers[task]
+        result.task(task).runs.append(_run(truths[task], predicted, probabilities,
+                                           CLASSES[task]))
 
 
-def _expected_confusion(train: Sequence[str], test: Sequence[str],
-                        classes: tuple[str, ...]) -> np.ndarray:
-    """E[confusion] of drawing predictions from the training frequencies."""
-    prior, counts = Counter(train), Counter(test)
+def _run(truth: list[str], predicted: list[str], probabilities, classes) -> TaskRun:
+    matrix = np.zeros((len(classes), len(classes)))
+    for t, p in zip(truth, predicted, strict=True):
+        matrix[classes.index(t), classes.index(p)] += 1
+    correct = np.array([t == p for t, p in zip(truth, predicted, strict=True)], dtype=float)
+    return TaskRun(truth, list(predicted), correct,
+                   np.asarray(probabilities, dtype=float).reshape(len(truth), len(classes)),
+                   matrix)
+
+
+def _random_run(train: Sequence[str], truth: list[str], classes: tuple[str, ...]) -> TaskRun:
+    """E[confusion] and each door's chance of a right draw from the training frequencies."""
+    prior, counts = Counter(train), Counter(truth)
     matrix = np.array([[counts[t] * prior[p] / len(train) for p in classes] for t in classes])
-    assert abs(np.trace(matrix) - expected_random_accuracy(train, test) * len(test)) < 1e-9
-    return matrix
+    assert abs(np.trace(matrix) - expected_random_accuracy(train, truth) * len(truth)) < 1e-9
+    priors = np.array([prior[c] / len(train) for c in classes])
+    correct = np.array([prior[t] / len(train) for t in truth])
+    return TaskRun(truth, None, correct, np.tile(priors, (len(truth), 1)), matrix)
 
 
-def _majority(train: list[Door], test: list[Door], label: str,
-              classes: tuple[str, ...]) -> list[str]:
+def _majority(train: list[Door], test: list[Door], label: str):
+    classes = CLASSES[label]
     model = MajorityClassifier().fit([{}] * len(train), [getattr(d, label) for d in train],
                                      classes=classes)
-    return model.predict([{}] * len(test))
+    predicted = model.predict([{}] * len(test))
+    return predicted, [[float(c == p) for c in classes] for p in predicted]
 
 
 def _tree(train: list[Door], test: list[Door], thresholds: Thresholds):
@@ -312,19 +395,22 @@ def _tree(train: list[Door], test: list[Door], thresholds: Thresholds):
     point_tree = DecisionTree().fit([r | {"action": d.action} for r, d in zip(rows, train,
                                                                                 strict=True)],
                                     [d.action_point for d in train], values, ACTION_POINTS)
-    points = point_tree.predict([r | {"action": a} for r, a in zip(test_rows, actions,
-                                                                     strict=True)])
-    return actions, points
+    given = [r | {"action": a} for r, a in zip(test_rows, actions, strict=True)]
+    return {"action": (actions, action_tree.predict_proba(test_rows)),
+            "action_point": (point_tree.predict(given), point_tree.predict_proba(given))}
 
 
 def _relational(theory: str, remedies: Remedies, train: list[Door], test: list[Door],
                 thresholds: Thresholds, seed: int):
-    model = DoorModel(theory, thresholds=thresholds, seed=seed).fit(train)
-    predictions = model.predict_doors(test)
-    remedies.training_repaired += len(model.summary.repaired)
-    impossible = model.impossible_unsmoothed(test)
+    model = DoorModel(theory, thresholds=thresholds, seed=seed).fit(DoorTable.from_doors(train))
+    answers = model.answer(DoorTable.from_doors(test))
+    remedies.training_repaired += len(model.summary_.repaired)
+    impossible = model.impossible_unsmoothed(DoorTable.from_doors(test))
     remedies.test_rescued_by_smoothing += sum(
-        1 for flag, p in zip(impossible, predictions, strict=True) if flag and not p.unobserved)
-    remedies.test_unobserved += sum(1 for p in predictions if p.unobserved)
-    remedies.em_iterations.append(model.summary.iterations)
-    return [p.action for p in predictions], [p.action_point for p in predictions]
+        1 for flag, dropped in zip(impossible, answers.unobserved, strict=True)
+        if flag and not dropped)
+    remedies.test_unobserved += sum(1 for dropped in answers.unobserved if dropped)
+    remedies.em_iterations.append(model.summary_.iterations)
+    labels = answers.labels()
+    return {"action": (list(labels[:, 0]), answers.action_proba),
+            "action_point": (list(labels[:, 1]), answers.point_given_action)}

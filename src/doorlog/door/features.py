@@ -22,6 +22,8 @@ from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from types import MappingProxyType
 
+import numpy as np
+
 from doorlog.door.data import ACTION_POINTS, ACTIONS, Door, UnknownLabel
 from doorlog.errors import DoorlogError
 
@@ -38,7 +40,8 @@ cut points in :class:`Thresholds` sit between consecutive values."""
 FEATURES: tuple[str, ...] = tuple(FEATURE_VALUES)
 
 __all__ = ["ACTIONS", "ACTION_POINTS", "FEATURES", "FEATURE_VALUES", "Thresholds",
-           "ThresholdsError", "bin_value", "discretise", "evidence_atoms", "measure"]
+           "ThresholdsError", "bin_codes", "bin_value", "discretise", "evidence_atoms",
+           "feature_codes", "measure", "measure_boxes"]
 
 
 class ThresholdsError(DoorlogError):
@@ -128,33 +131,60 @@ def _checked_cuts(name: str, cuts: object) -> tuple[float, ...]:
 
 def measure(door: Door) -> dict[str, float]:
     """The five features as numbers, keyed by feature name."""
-    d, h = door.door, door.handle
+    return {name: float(values[0]) for name, values in measure_boxes(_boxes(door)).items()}
+
+
+def measure_boxes(boxes: np.ndarray) -> dict[str, np.ndarray]:
+    """:func:`measure` for an ``(n, 8)`` array of boxes (``BOX_COLUMNS`` order)."""
+    dxmin, dymin, dxmax, dymax, hxmin, hymin, hxmax, hymax = np.asarray(boxes, dtype=float).T
+    door_width, door_height = dxmax - dxmin, dymax - dymin
+    width, height = hxmax - hxmin, hymax - hymin
     return {
-        "aspect_ratio": h.width / h.height,
-        "rel_width": h.width / d.width,
-        "rel_height": h.height / d.height,
-        "x_pos": ((h.xmin + h.xmax) / 2 - d.xmin) / d.width,
-        "y_pos": ((h.ymin + h.ymax) / 2 - d.ymin) / d.height,
+        "aspect_ratio": width / height,
+        "rel_width": width / door_width,
+        "rel_height": height / door_height,
+        "x_pos": ((hxmin + hxmax) / 2 - dxmin) / door_width,
+        "y_pos": ((hymin + hymax) / 2 - dymin) / door_height,
     }
+
+
+def bin_codes(values: np.ndarray, cuts: tuple[float, ...]) -> np.ndarray:
+    """Each value's bin (0 = lowest); a number exactly on a cut goes toward the
+    middle bin: the lower cuts count as passed when reached, the upper ones only
+    when exceeded."""
+    cuts_array = np.asarray(cuts, dtype=float)
+    middle = (len(cuts_array) + 1) // 2
+    lower = np.searchsorted(cuts_array[:middle], values, side="right")
+    upper = np.searchsorted(cuts_array[middle:], values, side="left")
+    return np.where(lower < middle, lower, middle + upper)
 
 
 def bin_value(value: float, cuts: tuple[float, ...], values: tuple[str, ...]) -> str:
     """The value's bin; a number exactly on a cut goes toward the middle bin."""
-    middle = len(values) // 2
-    for index in range(middle):
-        if value < cuts[index]:
-            return values[index]
-    for index in range(len(cuts) - 1, middle - 1, -1):
-        if value > cuts[index]:
-            return values[index + 1]
-    return values[middle]
+    return values[int(bin_codes(np.array([value]), cuts)[0])]
+
+
+def feature_codes(boxes: np.ndarray, thresholds: Thresholds | None = None) -> np.ndarray:
+    """``(n, 5)``: each door's value of each feature, as its index in
+    ``FEATURE_VALUES[feature]`` (columns in ``FEATURES`` order)."""
+    thresholds = thresholds or Thresholds()
+    measured = measure_boxes(boxes)
+    if not len(measured["x_pos"]):
+        return np.zeros((0, len(FEATURES)), dtype=np.int64)
+    return np.column_stack([bin_codes(measured[name], getattr(thresholds, name))
+                            for name in FEATURES])
 
 
 def discretise(door: Door, thresholds: Thresholds | None = None) -> dict[str, str]:
     """Feature name -> discrete value, e.g. ``{"aspect_ratio": "square", ...}``."""
-    thresholds = thresholds or Thresholds()
-    return {name: bin_value(number, getattr(thresholds, name), FEATURE_VALUES[name])
-            for name, number in measure(door).items()}
+    codes = feature_codes(_boxes(door), thresholds)[0]
+    return {name: FEATURE_VALUES[name][code] for name, code in zip(FEATURES, codes,
+                                                                   strict=True)}
+
+
+def _boxes(door: Door) -> np.ndarray:
+    d, h = door.door, door.handle
+    return np.array([[d.xmin, d.ymin, d.xmax, d.ymax, h.xmin, h.ymin, h.xmax, h.ymax]])
 
 
 def evidence_atoms(door: Door, thresholds: Thresholds | None = None,
@@ -169,7 +199,7 @@ def evidence_atoms(door: Door, thresholds: Thresholds | None = None,
         for name, value in labels.items():
             if value is None:
                 raise UnknownLabel("the door has no label, so it cannot give evidence "
-                                   "with labels", f"door {door.id}", None, name)
+                                   "with labels", f"door {door.id}, column {name}", None, name)
         atoms += _one_hot_atoms(labels, {"action": ACTIONS, "action_point": ACTION_POINTS})
     return atoms
 

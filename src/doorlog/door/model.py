@@ -1,35 +1,22 @@
 """The relational door model: a ProbLog theory, learnt from doors, asked about doors.
 
-``DoorModel(theory="door").fit(rows).predict(rows)`` is the scikit-learn-style
-face of the pipeline the paper describes: each door's two boxes become the
-five discretised features (:mod:`doorlog.door.features`), EM learns the
-theory's ``t(_)`` parameters from the labelled training doors
-(:func:`doorlog.lfi.learn`), and a test door's MAP action and then its MAP
-action point *for that action* come from exact inference.  Prediction answers
-every door in one batched pass (:class:`doorlog.batch.BatchQuery`).  The
-circuits do not depend on the doors or the learnt values, so a process
+``DoorModel(theory="door").fit(X, y)`` is a scikit-learn estimator (the
+contract in :mod:`doorlog.door.estimator`; the input forms in
+:mod:`doorlog.door.inputs`) over the pipeline the paper describes: each
+door's two boxes become the five discretised features
+(:mod:`doorlog.door.features`), EM learns the theory's ``t(_)`` parameters
+from the labelled training doors (:func:`doorlog.lfi.learn`), the remedies of
+:mod:`doorlog.door.remedies` smooth them and keep every door answerable, and a
+test door's MAP action and then its MAP action point *for that action* come
+from exact inference, all doors in one batched pass
+(:class:`doorlog.batch.BatchQuery`).
+
+Doors are counted, not looped over: the model sees a door only through its
+five discrete features (and, in training, its two labels), so ``fit`` and
+``predict`` work on the distinct combinations -- at most 405 feature rows --
+with their counts, and 100,000 doors cost little more than reading them.
+The circuits do not depend on the doors or the learnt values, so a process
 grounds and compiles each theory's once and every fit only reweights them.
-
-Two remedies keep every door answerable; both are counted, never silent:
-
-- **Laplace smoothing.**  Maximum likelihood gives a feature value that no
-  training door of an action showed probability 0, so one unseen value would
-  make a test door impossible.  After EM every learnt annotated disjunction
-  with ``K`` learnable heads, learnt values ``p_k`` and support ``n`` (the
-  expected number of training doors in which its body holds, EM's own
-  denominator) becomes ``(n p_k + a) / (n + K a)`` with pseudo-count
-  ``a = PSEUDO_COUNT = 1``; a single learnable fact or rule is a two-headed
-  case.  A CPT whose body no training door reached (``n = 0``) becomes uniform.
-- **Unobserving contradicted features.**  Smoothing cannot reopen what a hard
-  rule closes (a ``square`` handle under ``action(down)`` in the paper's
-  theory is not a head at all), so a door whose evidence still has
-  probability 0 -- a test door under the learnt model, or a training door
-  under the theory with its labels -- is given the smallest set of features
-  to leave unobserved that makes it possible; of several such sets of that
-  size, the first in the order of ``FEATURES``.  The reasoning is the
-  detector's: a box measurement that the background knowledge rules out is
-  taken to be a misreading, and is marginalised out rather than believed.
-  Labels are never dropped.
 
 Ties between equally probable classes (within ``TIE_TOLERANCE``) go to the
 class listed first in ``ACTIONS`` / ``ACTION_POINTS``, the paper's order.
@@ -38,25 +25,40 @@ class listed first in ``ACTIONS`` / ``ACTION_POINTS``, the paper's order.
 from __future__ import annotations
 
 import copy
-import itertools
 import json
+import numbers
 import pathlib
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 from importlib import resources
 
 import numpy as np
 
 from doorlog.batch import BatchQuery
-from doorlog.door.data import ACTION_POINTS, ACTIONS, Door, doors_from_rows
-from doorlog.door.features import FEATURE_VALUES, FEATURES, Thresholds, evidence_atoms
+from doorlog.door.answers import DoorAnswers, FitSummary, Prediction
+from doorlog.door.data import ACTION_POINTS, ACTIONS
+from doorlog.door.estimator import Estimator, InvalidParameter, not_fitted
+from doorlog.door.features import (
+    FEATURE_VALUES,
+    FEATURES,
+    Thresholds,
+    ThresholdsError,
+    feature_codes,
+)
+from doorlog.door.inputs import as_table
+from doorlog.door.remedies import (
+    PSEUDO_COUNT,
+    make_possible,
+    repair_training,
+    smooth,
+    soft_rule_counts,
+)
 from doorlog.errors import DoorlogError, InvalidFileError
-from doorlog.lfi import learn
-from doorlog.lfi.parameters import Disjunction, Parameter, find_parameters, learnt_text
+from doorlog.kc.circuit import compilers
+from doorlog.lfi import Example, learn
+from doorlog.lfi.parameters import Parameter, find_parameters, learnt_text
+from doorlog.parser import parse_term
 from doorlog.program import Program
-
-PSEUDO_COUNT = 1.0
-"""Laplace's add-one: every head of a learnt CPT counts one imaginary door."""
 
 TIE_TOLERANCE = 1e-12
 """Probabilities closer than this are a tie (the earlier class wins)."""
@@ -72,9 +74,23 @@ FEATURE_ATOMS: tuple[str, ...] = tuple(
 ACTION_ATOMS: tuple[str, ...] = tuple(f"action({a})" for a in ACTIONS)
 POINT_ATOMS: tuple[str, ...] = tuple(f"action_point({p})" for p in ACTION_POINTS)
 
+DOOR_PREDICATES: tuple[str, ...] = ("action", "action_point", *FEATURES)
+"""What a door model defines (each with arity 1): the labels and the features."""
+
+POINT_PROBABILITIES = ("marginal", "given_action")
+"""``predict_proba``'s two readings of P(action point): see ``DoorModel.predict_proba``."""
+
 
 class TheoryNotFound(DoorlogError):
     """A theory that is neither a readable file nor a shipped theory's name."""
+
+
+class NotADoorModel(DoorlogError):
+    """A program that does not define the door model's predicates."""
+
+
+class DoorModelError(DoorlogError):
+    """A door model asked for what it cannot give (no training doors, no counts)."""
 
 
 def theory_path(theory: str | pathlib.Path) -> pathlib.Path:
@@ -93,243 +109,343 @@ def theory_path(theory: str | pathlib.Path) -> pathlib.Path:
     raise TheoryNotFound(f"no theory file {theory} (shipped theories: {', '.join(THEORIES)})")
 
 
-@dataclass(frozen=True)
-class Prediction:
-    """One door's answer: MAP action, then MAP action point for that action."""
-
-    door_id: str
-    action: str
-    action_probabilities: dict[str, float]
-    action_point: str
-    point_probabilities: dict[str, float]
-    unobserved: tuple[str, ...] = ()
-    """Features the remedy left unobserved (empty for an ordinary door)."""
-
-    def to_dict(self) -> dict[str, object]:
-        return {"id": self.door_id, "action": self.action,
-                "action_probabilities": self.action_probabilities,
-                "action_point": self.action_point,
-                "point_probabilities": self.point_probabilities,
-                "unobserved_features": list(self.unobserved)}
+def is_theory_file(path: pathlib.Path) -> bool:
+    """Whether the file is a theory to learn (it has ``t(...)`` parameters), not a
+    learnt model."""
+    return bool(find_parameters(Program.from_file(path).db)[0])
 
 
-@dataclass
-class FitSummary:
-    """What ``fit`` did, for reports: EM's run and the remedies it needed."""
-
-    doors: int
-    iterations: int
-    log_likelihood: float
-    repaired: dict[str, tuple[str, ...]] = field(default_factory=dict)
-    """Training door id -> features left unobserved (it contradicted the theory)."""
-    unsupported: list[str] = field(default_factory=list)
-    """Parameters no training door informed (smoothed to uniform)."""
+def check_door_model(program: Program, name: str) -> None:
+    """Raise NotADoorModel unless ``program`` defines every DOOR_PREDICATES/1."""
+    for predicate in DOOR_PREDICATES:
+        if (predicate, 1) not in program.db:
+            raise NotADoorModel(f"{name} is not a door model: it defines no {predicate}/1")
 
 
-class DoorModel:
-    """A door theory with learnable parameters, as a scikit-learn-style estimator.
+class DoorModel(Estimator):
+    """A door theory with learnable parameters, as a scikit-learn estimator.
 
-    ``rows`` everywhere may be :class:`Door` objects, dicts keyed by the CSV
-    columns of ``data/doors.csv``, or a pandas DataFrame with those columns.
+    Parameters (stored as given; ``fit`` checks them): ``theory`` a shipped
+    theory's name or a file; ``thresholds`` the discretiser's cut points (a
+    :class:`Thresholds`, a dict of cut lists, a JSON file, or None for the
+    defaults); ``pseudo_count`` Laplace's pseudo-count; ``max_iter`` and
+    ``min_improvement`` EM's stopping rule; ``seed`` EM's start values;
+    ``knowledge`` the compiler.
+
+    After ``fit``: ``classes_`` (the two label sets, each sorted: every class
+    the theory can predict, seen in training or not, so that probability
+    columns are the same for every fit), ``n_features_in_`` and, for a
+    DataFrame, ``feature_names_in_``; ``weights_`` (the learnt, smoothed
+    parameters by clause), ``program_text_`` (the learnt program),
+    ``thresholds_``, ``n_iter_`` and ``summary_`` (a :class:`FitSummary`).
     """
 
     def __init__(self, theory: str | pathlib.Path = "door", *,
-                 thresholds: Thresholds | None = None, pseudo_count: float = PSEUDO_COUNT,
-                 max_iter: int = 1000, min_improvement: float = 1e-10, seed: int = 0,
+                 thresholds: Thresholds | Mapping | str | pathlib.Path | None = None,
+                 pseudo_count: float = PSEUDO_COUNT, max_iter: int = 1000,
+                 min_improvement: float = 1e-10, seed: int | None = 0,
                  knowledge: str = "bdd"):
-        if pseudo_count < 0:
-            raise ValueError(f"pseudo_count must be >= 0, got {pseudo_count}")
         self.theory = theory
-        self.thresholds = thresholds or Thresholds()
+        self.thresholds = thresholds
         self.pseudo_count = pseudo_count
         self.max_iter = max_iter
         self.min_improvement = min_improvement
         self.seed = seed
         self.knowledge = knowledge
-        self.program_text: str | None = None
-        self.weights: dict[str, float] = {}
-        """The learnt, smoothed parameters by clause (``fit`` only)."""
-        self.summary: FitSummary | None = None
-        self._batch: BatchQuery | None = None
-        self._learnt: _LearntCounts | None = None
 
     # --- learning ----------------------------------------------------------------
 
-    def fit(self, rows) -> DoorModel:
-        """Learn the theory's parameters from labelled doors, then smooth them."""
-        doors = as_doors(rows, require_labels=True)
-        if not doors:
-            raise DoorlogError("No training doors to learn from")
-        path = theory_path(self.theory)
+    def fit(self, X, y=None) -> DoorModel:
+        """Learn the theory's parameters from labelled doors, then smooth them.
+
+        ``X`` the doors' boxes and ``y`` their labels, or ``X`` alone as rows
+        that carry their labels (see :mod:`doorlog.door.inputs`).
+        """
+        path, thresholds = self._checked_parameters()
+        table, feature_names = as_table(X, y, require_labels=True)
+        if not len(table):
+            raise DoorModelError("No training doors to learn from")
+        codes = np.column_stack([feature_codes(table.boxes, thresholds),
+                                 _label_codes(table.actions, ACTIONS),
+                                 _label_codes(table.points, ACTION_POINTS)])
+        first, inverse, counts = _distinct(codes)
         source = path.read_text(encoding="utf-8")
         theory = _theory(path, source, self.seed, self.knowledge)
-        program = theory.program
-        examples = [dict(evidence_atoms(d, self.thresholds, with_labels=True)) for d in doors]
-        examples, repaired = _repair_training(theory.counts.batch, doors, examples)
-        result = learn(program, examples, **self._learn_options(),
-                       prefer=theory.counts.batch.circuit.order)
-        _, disjunctions = find_parameters(program.db, self.seed)
-        learnt = result.parameters
-        self._learnt = theory.counts.with_parameters(learnt)
-        smoothed = smooth(learnt, disjunctions, self._learnt.supports(examples),
-                          self.pseudo_count, soft_rule_counts(program))
-        header = (f"% Learnt by doorlog from {len(doors)} doors ({result.iterations} EM "
+
+        def describe(k: int) -> str:
+            return table.names.where(int(first[k])) + (
+                f" (and {counts[k] - 1} doors like it)" if counts[k] > 1 else "")
+
+        examples = [_evidence(codes[i]) for i in first]
+        examples, dropped = repair_training(theory.counts.batch, examples, describe)
+        atoms = {text: parse_term(text) for text in FEATURE_ATOMS + ACTION_ATOMS + POINT_ATOMS}
+        result = learn(theory.program, [
+            Example(tuple((atoms[a], v) for a, v in row.items()), describe(k), float(counts[k]))
+            for k, row in enumerate(examples)],
+            max_iter=self.max_iter, min_improvement=self.min_improvement, seed=self.seed,
+            knowledge=self.knowledge, prefer=theory.counts.batch.circuit.order)
+        _, disjunctions = find_parameters(theory.program.db, self.seed)
+        self._learnt = theory.counts.with_parameters(result.parameters)
+        smoothed = smooth(result.parameters, disjunctions,
+                          self._learnt.supports(examples, counts.astype(float)),
+                          self.pseudo_count, soft_rule_counts(theory.program))
+        header = (f"% Learnt by doorlog from {len(table)} doors ({result.iterations} EM "
                   f"iterations), Laplace-smoothed with pseudo-count {self.pseudo_count:g}.\n"
-                  f"{THRESHOLDS_TAG}{json.dumps(self.thresholds.to_dict())}\n")
-        self.program_text = header + learnt_text(source, smoothed)
-        self._batch = theory.predict.with_parameters(_values(smoothed))
-        self.weights = {p.name: p.value for p in smoothed}
-        self.summary = FitSummary(len(doors), result.iterations, result.log_likelihood,
-                                  repaired, result.unsupported)
+                  f"{THRESHOLDS_TAG}{json.dumps(thresholds.to_dict())}\n")
+        repaired_rows = [k for k, features in enumerate(dropped) if features]
+        repaired = {table.ids[i]: dropped[inverse[i]]
+                    for i in np.flatnonzero(np.isin(inverse, repaired_rows))}
+        self._fitted(header + learnt_text(source, smoothed), thresholds,
+                     theory.predict.with_parameters(_values(smoothed)), feature_names)
+        self.weights_ = {p.name: p.value for p in smoothed}
+        self.n_iter_ = result.iterations
+        self.summary_ = FitSummary(len(table), result.iterations, result.log_likelihood,
+                                   repaired, result.unsupported, len(first))
         return self
 
-    def impossible_unsmoothed(self, rows) -> list[bool]:
+    def _checked_parameters(self) -> tuple[pathlib.Path, Thresholds]:
+        """The theory's file and the thresholds; InvalidParameter for a bad argument."""
+        if not isinstance(self.theory, str | pathlib.Path):
+            raise InvalidParameter(f"theory must be a theory's name or a file, "
+                                   f"not {self.theory!r}")
+        if not _real(self.pseudo_count) or not 0 <= self.pseudo_count < np.inf:
+            raise InvalidParameter(f"pseudo_count must be a number >= 0, got "
+                                   f"{self.pseudo_count!r}")
+        if not _integer(self.max_iter) or self.max_iter < 0:
+            raise InvalidParameter(f"max_iter must be an integer >= 0, got {self.max_iter!r}")
+        if not _real(self.min_improvement) or np.isnan(self.min_improvement):
+            raise InvalidParameter(f"min_improvement must be a number, got "
+                                   f"{self.min_improvement!r}")
+        if not (self.seed is None or _integer(self.seed)):
+            raise InvalidParameter(f"seed must be an integer or None, got {self.seed!r}")
+        if self.knowledge not in compilers():
+            raise InvalidParameter(f"knowledge must be one of {', '.join(compilers())}, got "
+                                   f"{self.knowledge!r}")
+        return theory_path(self.theory), _thresholds(self.thresholds)
+
+    def _fitted(self, text: str, thresholds: Thresholds, batch: BatchQuery,
+                feature_names: list[str] | None) -> None:
+        self.program_text_ = text
+        self.thresholds_ = thresholds
+        self._batch = batch
+        self.classes_ = [np.array(sorted(ACTIONS), dtype=object),
+                         np.array(sorted(ACTION_POINTS), dtype=object)]
+        self.n_features_in_ = len(feature_names) if feature_names else 8
+        if feature_names:
+            self.feature_names_in_ = np.array(feature_names, dtype=object)
+        elif hasattr(self, "feature_names_in_"):
+            del self.feature_names_in_
+
+    def impossible_unsmoothed(self, X) -> list[bool]:
         """Whether each door's features have probability 0 under the learnt
         parameters before smoothing (the doors that smoothing rescues)."""
-        if self._learnt is None:
-            raise DoorlogError("Only a model fitted in this session knows its unsmoothed "
-                               "parameters")
-        doors = as_doors(rows, require_labels=False)
-        return self._learnt.impossible([dict(evidence_atoms(d, self.thresholds))
-                                        for d in doors])
-
-    def _learn_options(self) -> dict[str, object]:
-        return {"max_iter": self.max_iter, "min_improvement": self.min_improvement,
-                "seed": self.seed, "knowledge": self.knowledge}
+        if getattr(self, "_learnt", None) is None:
+            raise DoorModelError("Only a model fitted in this session knows its unsmoothed "
+                                 "parameters")
+        table, _ = as_table(X, require_labels=False)
+        codes = feature_codes(table.boxes, self.thresholds_)
+        first, inverse, _ = _distinct(codes)
+        flags = self._learnt.impossible([_evidence(codes[i]) for i in first])
+        return [flags[k] for k in inverse]
 
     # --- a learnt model ----------------------------------------------------------
 
     @classmethod
     def from_file(cls, path: str | pathlib.Path,
                   thresholds: Thresholds | None = None) -> DoorModel:
-        """A learnt model file (``doorlog learn ... -o FILE``); its own thresholds
-        are used unless ``thresholds`` overrides them."""
+        """A learnt model file (``doorlog learn ... -o FILE``), ready to predict; its
+        own thresholds are used unless ``thresholds`` overrides them."""
         try:
             text = pathlib.Path(path).read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as error:
             raise InvalidFileError(f"Cannot read model file {path}: {error}") from None
-        model = cls(theory=path, thresholds=thresholds or _embedded_thresholds(text))
-        model.program_text = text
-        model._batch = _predict_batch(Program.from_string(text, name=str(path)), model.knowledge)
+        model = cls(theory=str(path), thresholds=thresholds)
+        model._fitted(text, thresholds or _embedded_thresholds(text),
+                      _model_batch(text, str(path), model.knowledge), None)
+        model.weights_, model.n_iter_, model.summary_ = {}, 0, None
         return model
-
-    # --- prediction --------------------------------------------------------------
-
-    def predict_doors(self, rows) -> list[Prediction]:
-        """MAP action, then MAP action point given that action and the features."""
-        if self._batch is None:
-            raise DoorlogError("The model is not fitted: call fit() or DoorModel.from_file()")
-        doors = as_doors(rows, require_labels=False)
-        if not doors:
-            return []
-        evidence = [dict(evidence_atoms(d, self.thresholds)) for d in doors]
-        evidence, dropped, first = make_possible(self._batch, evidence)
-        actions = first[:, :len(ACTIONS)]
-        best = [_argmax(row) for row in actions]
-        given = [row | {a: i == b for i, a in enumerate(ACTION_ATOMS)}
-                 for row, b in zip(evidence, best, strict=True)]
-        points = self._batch.probabilities(given)[:, len(ACTIONS):]
-        return [Prediction(door.id, ACTIONS[b], _named(ACTIONS, a_row),
-                           ACTION_POINTS[_argmax(p_row)], _named(ACTION_POINTS, p_row),
-                           features)
-                for door, b, a_row, p_row, features
-                in zip(doors, best, actions, points, dropped, strict=True)]
-
-    def predict(self, rows) -> list[tuple[str, str]]:
-        """(action, action point) for each door."""
-        return [(p.action, p.action_point) for p in self.predict_doors(rows)]
-
-    def predict_proba(self, rows) -> tuple[np.ndarray, np.ndarray]:
-        """P(action | features) in ``ACTIONS`` order, and P(point | MAP action,
-        features) in ``ACTION_POINTS`` order: two arrays, one row per door."""
-        predictions = self.predict_doors(rows)
-        actions = np.array([[p.action_probabilities[a] for a in ACTIONS] for p in predictions])
-        points = np.array([[p.point_probabilities[q] for q in ACTION_POINTS]
-                           for p in predictions])
-        return actions.reshape(-1, len(ACTIONS)), points.reshape(-1, len(ACTION_POINTS))
-
-    classes_ = ACTIONS
-    point_classes_ = ACTION_POINTS
 
     def save(self, path: str | pathlib.Path) -> None:
         """Write the learnt program (all at once, never half a file)."""
         from doorlog.files import write_atomically
 
-        if self.program_text is None:
-            raise DoorlogError("The model is not fitted: nothing to save")
-        write_atomically(path, self.program_text)
+        self._check_fitted()
+        write_atomically(path, self.program_text_)
+
+    def __getstate__(self) -> dict[str, object]:
+        """Pickled without its circuits: they are rebuilt from the learnt program."""
+        state = dict(self.__dict__)
+        state.pop("_batch", None)
+        state.pop("_learnt", None)
+        return state
+
+    def _check_fitted(self) -> None:
+        if not hasattr(self, "program_text_"):
+            raise not_fitted(self)
+
+    def _predictor(self) -> BatchQuery:
+        self._check_fitted()
+        if getattr(self, "_batch", None) is None:
+            self._batch = _model_batch(self.program_text_, "<unpickled door model>",
+                                       self.knowledge)
+        return self._batch
+
+    # --- prediction --------------------------------------------------------------
+
+    def answer(self, X) -> DoorAnswers:
+        """Every door's MAP action, its MAP action point given that action, and the
+        probabilities behind them (labels in ``X``, if any, are not looked at)."""
+        batch = self._predictor()
+        table, _ = as_table(X, require_labels=False)
+        codes = feature_codes(table.boxes, self.thresholds_)
+        first, inverse, _ = _distinct(codes)
+        evidence, dropped, answers = make_possible(
+            batch, [_evidence(codes[i]) for i in first],
+            lambda k: table.names.where(int(first[k])))
+        actions = answers[:, :len(ACTIONS)]
+        best = _argmax(actions)
+        given = [row | {a: i == b for i, a in enumerate(ACTION_ATOMS)}
+                 for row, b in zip(evidence, best, strict=True)]
+        points = (batch.probabilities(given)[:, len(ACTIONS):] if given
+                  else np.zeros((0, len(ACTION_POINTS))))
+        return DoorAnswers(table.ids, best[inverse], actions[inverse],
+                           _argmax(points)[inverse], points[inverse],
+                           answers[:, len(ACTIONS):][inverse], [dropped[k] for k in inverse])
+
+    def predict_doors(self, X) -> list[Prediction]:
+        """:meth:`answer`, as one :class:`Prediction` per door."""
+        return self.answer(X).predictions()
+
+    def predict(self, X) -> np.ndarray:
+        """``(n, 2)`` array: each door's MAP action, then its MAP action point given
+        that action (the paper's protocol; the argmax of
+        ``predict_proba(X, point="given_action")``)."""
+        return self.answer(X).labels()
+
+    def predict_proba(self, X, point: str = "marginal") -> list[np.ndarray]:
+        """``[P(action), P(action point)]``, arrays of shape ``(n, 8)`` and ``(n, 5)``,
+        columns in ``classes_`` order, as scikit-learn's ``MultiOutputClassifier``.
+
+        ``point="marginal"`` (the default) gives P(point | features), the action
+        summed out -- the probabilities that go with the features alone, for
+        ``log_loss`` and calibration; ``"given_action"`` gives P(point |
+        features, the MAP action), the paper's second step, whose argmax is
+        ``predict``'s action point.
+        """
+        if point not in POINT_PROBABILITIES:
+            raise InvalidParameter(f"point must be one of {', '.join(POINT_PROBABILITIES)}, "
+                                   f"got {point!r}")
+        answers = self.answer(X)
+        points = answers.point_marginal if point == "marginal" else answers.point_given_action
+        return [answers.action_proba[:, _sorted_order(ACTIONS)],
+                points[:, _sorted_order(ACTION_POINTS)]]
+
+    def score_tasks(self, X, y=None) -> dict[str, float]:
+        """Accuracy of each task: ``{"action": ..., "action_point": ...}``."""
+        table, _ = as_table(X, y, require_labels=True)
+        predicted = self.answer(table).labels()
+        return {"action": float(np.mean(predicted[:, 0] == np.array(table.actions, object))),
+                "action_point": float(np.mean(predicted[:, 1]
+                                              == np.array(table.points, object)))}
+
+    def score(self, X, y=None) -> float:
+        """The mean of the two tasks' accuracies (scikit-learn's default score for
+        ``cross_val_score`` and ``GridSearchCV``; see :meth:`score_tasks`)."""
+        return float(np.mean(list(self.score_tasks(X, y).values())))
 
 
-# --- rows -----------------------------------------------------------------------
+# --- distinct rows --------------------------------------------------------------------
 
-def as_doors(rows, require_labels: bool) -> list[Door]:
-    """Doors from Door objects, dicts of CSV columns, or a pandas DataFrame."""
-    if hasattr(rows, "to_dict") and hasattr(rows, "columns"):
-        rows = rows.to_dict("records")
-    rows = list(rows)
-    if rows and all(isinstance(r, Door) for r in rows):
-        if require_labels:
-            for door in rows:
-                if door.action is None or door.action_point is None:
-                    raise DoorlogError(f"Door {door.id} has no labels to learn from")
-        return rows
-    return doors_from_rows(rows, require_labels=require_labels)
-
-
-# --- the impossible-door remedy -------------------------------------------------
-
-def _repair_training(batch: BatchQuery, doors: Sequence[Door],
-                     examples: list[dict[str, bool]]):
-    """Leave out the features that make a training door impossible under the
-    theory (``batch`` has EM's start values, so only hard rules can close a
-    door).  EM never makes a possible door impossible, so this check, before
-    EM runs, finds every door that EM would have to leave out."""
-    fixed, dropped, _ = make_possible(batch, examples)
-    repaired = {door.id: features for door, features in zip(doors, dropped, strict=True)
-                if features}
-    kept = [{atom: value for atom, value in row.items() if value is not None}
-            for row in fixed]
-    return kept, repaired
+def _distinct(codes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(first row of each distinct row, each row's distinct row, counts), the
+    distinct rows in order of first appearance (so EM meets the examples in the
+    order of the doors)."""
+    if not len(codes):
+        return np.zeros(0, dtype=int), np.zeros(0, dtype=int), np.zeros(0, dtype=int)
+    key = np.zeros(len(codes), dtype=np.int64)
+    for column in codes.T:
+        key = key * (int(column.max()) + 1) + column
+    _, first, inverse, counts = np.unique(key, return_index=True, return_inverse=True,
+                                          return_counts=True)
+    order = np.argsort(first, kind="stable")
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    return first[order], rank[inverse.reshape(-1)], counts[order]
 
 
-def make_possible(batch: BatchQuery, rows: Sequence[Mapping[str, bool]]):
-    """Each row, with the fewest features unobserved (set to None) that give it a
-    probability above 0.  Returns (rows, features dropped per row, the batch's
-    probabilities for the returned rows).
-
-    Sets are tried by size, one batch per size for the rows still impossible:
-    most rows need one feature dropped, so the larger sets are rarely evaluated.
-    """
-    rows = [dict(row) for row in rows]
-    dropped: list[tuple[str, ...]] = [() for _ in rows]
-    answers = batch.probabilities(rows)
-    impossible = [i for i, p in enumerate(answers) if np.isnan(p).any()]
-    for size in range(1, len(FEATURES) + 1):
-        if not impossible:
-            return rows, dropped, answers
-        choices = list(itertools.combinations(FEATURES, size))
-        variants = [_unobserve(rows[i], c) for i in impossible for c in choices]
-        variant_answers = batch.probabilities(variants)
-        possible = ~np.isnan(variant_answers).any(axis=1).reshape(len(impossible), -1)
-        for k, i in enumerate(impossible):
-            if possible[k].any():
-                first = int(np.argmax(possible[k]))
-                rows[i], dropped[i] = variants[k * len(choices) + first], choices[first]
-                answers[i] = variant_answers[k * len(choices) + first]
-        impossible = [i for k, i in enumerate(impossible) if not possible[k].any()]
-    if impossible:
-        raise DoorlogError(f"Door row {impossible[0] + 1} is impossible under the theory even "
-                           "with no feature observed (its labels contradict it)")
-    return rows, dropped, answers
+def _label_codes(labels: Sequence[str | None], classes: tuple[str, ...]) -> np.ndarray:
+    index = {c: i for i, c in enumerate(classes)}
+    return np.array([index[label] for label in labels], dtype=np.int64)
 
 
-def _unobserve(row: Mapping[str, bool], features: Iterable[str]) -> dict[str, bool | None]:
-    names = set(features)
-    return {atom: (None if atom.split("(", 1)[0] in names else value)
-            for atom, value in row.items()}
+def _evidence(codes: np.ndarray) -> dict[str, bool]:
+    """One-hot evidence of a row of feature codes (then, if present, label codes)."""
+    vocabulary = [*FEATURE_VALUES.values(), ACTIONS, ACTION_POINTS]
+    names = [*FEATURES, "action", "action_point"]
+    return {f"{name}({value})": k == code
+            for name, values, code in zip(names, vocabulary, codes, strict=False)
+            for k, value in enumerate(values)}
 
 
-# --- smoothing --------------------------------------------------------------------
+# --- small helpers ---------------------------------------------------------------
+
+def _argmax(values: np.ndarray) -> np.ndarray:
+    """Each row's largest value's column; the first of a tie (within TIE_TOLERANCE)."""
+    if not len(values):
+        return np.zeros(0, dtype=int)
+    top = values.max(axis=1, keepdims=True)
+    return np.argmax(values >= top - TIE_TOLERANCE, axis=1)
+
+
+def _sorted_order(classes: tuple[str, ...]) -> list[int]:
+    """Column order that puts ``classes`` in ``classes_``'s (sorted) order."""
+    return sorted(range(len(classes)), key=classes.__getitem__)
+
+
+def _real(value: object) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
+def _integer(value: object) -> bool:
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
+
+
+def _thresholds(value: object) -> Thresholds:
+    if value is None:
+        return Thresholds()
+    if isinstance(value, Thresholds):
+        return value
+    if isinstance(value, str | pathlib.Path):
+        return Thresholds.from_file(value)
+    if isinstance(value, Mapping):
+        try:
+            return Thresholds(**{k: tuple(v) for k, v in value.items()})
+        except TypeError as error:
+            raise ThresholdsError(f"thresholds: {error}") from None
+    raise InvalidParameter(f"thresholds must be a Thresholds, a dict of cut lists, a JSON "
+                           f"file or None, not {value!r}")
+
+
+def _embedded_thresholds(text: str) -> Thresholds:
+    for line in text.splitlines():
+        if line.startswith(THRESHOLDS_TAG):
+            try:
+                data = json.loads(line[len(THRESHOLDS_TAG):])
+                return Thresholds(**{k: tuple(v) for k, v in data.items()})
+            except (ValueError, TypeError) as error:
+                raise InvalidFileError(f"Bad thresholds line in the model file: {error}") \
+                    from None
+    return Thresholds()
+
+
+def _model_batch(text: str, name: str, knowledge: str) -> BatchQuery:
+    """The prediction batch of a learnt program's text."""
+    program = Program.from_string(text, name=name)
+    check_door_model(program, name)
+    return _predict_batch(program, knowledge)
+
+
+# --- the theories, compiled once per process -------------------------------------------
 
 class _LearntCounts:
     """The theory's supports query, compiled once: at some parameter values it
@@ -359,9 +475,11 @@ class _LearntCounts:
         counts.batch = self.batch.with_parameters(_values(parameters))
         return counts
 
-    def supports(self, examples: list[dict[str, bool]]) -> dict[int, float]:
-        support = dict.fromkeys(self._always, float(len(examples)))
-        totals = np.nansum(self.batch.probabilities(examples), axis=0)[1:]
+    def supports(self, examples: list[dict[str, bool]],
+                 counts: np.ndarray) -> dict[int, float]:
+        """By clause index; ``counts[i]`` doors are like ``examples[i]``."""
+        support = dict.fromkeys(self._always, float(counts.sum()))
+        totals = np.nansum(self.batch.probabilities(examples) * counts[:, None], axis=0)[1:]
         for (_, _, indices), total in zip(self._rules, totals, strict=True):
             support.update(dict.fromkeys(indices, float(total)))
         return support
@@ -410,74 +528,3 @@ def _predict_batch(program: Program, knowledge: str, prefer: str | None = None,
 
 def _values(parameters: Iterable[Parameter]) -> dict[int, float]:
     return {p.clause.index: p.value for p in parameters}
-
-
-def soft_rule_counts(program: Program) -> dict[tuple[str, str], float]:
-    """The theory's ``pseudo_count(Head, Body, N)`` facts: N extra imaginary
-    doors for ``Head`` in the CPT whose body is ``Body`` (a soft rule)."""
-    counts = {}
-    for clause in program.db.clauses:
-        head = clause.head
-        if getattr(head, "functor", None) == "pseudo_count" and len(head.args) == 3:
-            atom, body, number = head.args
-            try:
-                counts[(str(atom), str(body))] = float(str(number))
-            except ValueError:
-                raise DoorlogError(f"pseudo_count/3 needs a number, not {number}",
-                                   clause.location) from None
-    return counts
-
-
-def smooth(parameters: list[Parameter], disjunctions: Mapping[int, Disjunction],
-           support: Mapping[int, float], pseudo_count: float,
-           soft_rules: Mapping[tuple[str, str], float] | None = None) -> list[Parameter]:
-    """Smoothed copies of learnt parameters: each head's expected count plus
-    ``pseudo_count`` plus its soft-rule pseudo-count, normalised (the posterior
-    mean under a Dirichlet prior; see the module docstring)."""
-    extra = soft_rules or {}
-
-    def prior(p: Parameter) -> float:
-        return pseudo_count + extra.get((str(p.clause.head), str(p.clause.body)), 0.0)
-
-    by_index = {p.clause.index: p for p in parameters}
-    result = {}
-    for p in parameters:
-        if p.disjunction is None:
-            n = support.get(p.clause.index, 0.0)
-            total = n + prior(p) + pseudo_count
-            result[p.clause.index] = (n * p.value + prior(p)) / total if total else p.value
-    for disjunction in disjunctions.values():
-        heads = [by_index[c.index] for c in disjunction.heads if c.index in by_index]
-        room = max(0.0, 1.0 - disjunction.fixed_mass)
-        n = support.get(heads[0].clause.index, 0.0)
-        learnt = sum(p.value for p in heads)
-        total = n + sum(prior(p) for p in heads)
-        for p in heads:
-            share = p.value / learnt if learnt > 0 else 1 / len(heads)
-            result[p.clause.index] = room * ((n * share + prior(p)) / total
-                                             if total else share)
-    return [replace(p, value=result[p.clause.index]) for p in parameters]
-
-
-# --- small helpers ---------------------------------------------------------------
-
-def _argmax(values: np.ndarray) -> int:
-    """Index of the largest value; the first of a tie (within TIE_TOLERANCE)."""
-    top = float(np.max(values))
-    return int(np.flatnonzero(values >= top - TIE_TOLERANCE)[0])
-
-
-def _named(names: Sequence[str], values: np.ndarray) -> dict[str, float]:
-    return {name: float(value) for name, value in zip(names, values, strict=True)}
-
-
-def _embedded_thresholds(text: str) -> Thresholds:
-    for line in text.splitlines():
-        if line.startswith(THRESHOLDS_TAG):
-            try:
-                data = json.loads(line[len(THRESHOLDS_TAG):])
-                return Thresholds(**{k: tuple(v) for k, v in data.items()})
-            except (ValueError, TypeError) as error:
-                raise InvalidFileError(f"Bad thresholds line in the model file: {error}") \
-                    from None
-    return Thresholds()

@@ -1,73 +1,112 @@
 """Printing an experiment: the paper's Tables 2 and 3, confusion matrices, plots.
 
 Tables follow the paper's layout -- Method, Total experiments, Avg. success
-(mean correct test doors per split), Percentage -- with the paper's published
-figure beside ours (``n/a`` where :data:`PAPER_FIGURES` has none).
+(mean correct test doors per split), Percentage -- then what a reader needs to
+judge a difference of a few points: the standard deviation across splits and
+the 95 % interval (:mod:`doorlog.door.statistics`), the paper's published
+figure (:mod:`doorlog.door.paper`), and for each relational model the p-value
+of the paired test against J48 and against the majority class.
 """
 
 from __future__ import annotations
 
 import io
 import pathlib
+from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
+from doorlog.door import paper
+from doorlog.door.data import ACTION_POINTS, ACTIONS
 from doorlog.door.experiment import (
-    PAPER_FIGURES,
+    BASELINES,
     PLAIN_NAIVE_BAYES,
     PLAIN_NETWORK,
+    TASKS,
     ExperimentResult,
     MethodResult,
-    TaskResult,
 )
-from doorlog.errors import DoorlogError
-from doorlog.files import write_atomically
+from doorlog.door.statistics import PAIRED_TEST
+from doorlog.errors import DoorlogError, InvalidFileError
+from doorlog.files import check_writable, write_atomically
 
-TASKS = (("action", "Table 2. Action recognition"),
-         ("action_point", "Table 3. Action-point recognition"))
+TITLES = {"action": "Table 2. Action recognition",
+          "action_point": "Table 3. Action-point recognition"}
+
+PLOT_FORMATS = (".png", ".svg", ".pdf")
+
+BASELINE_NAMES = {"j48": "J48", "majority": "majority"}
 
 
-def _task(method: MethodResult, task: str) -> TaskResult:
-    return method.action if task == "action" else method.point
-
-
-def format_table(result: ExperimentResult, task: str, title: str) -> str:
-    """One of the paper's two tables."""
-    header = ("Method", "Total experiments", "Avg. success", "Percentage", "Paper")
+def format_table(result: ExperimentResult, task: str) -> str:
+    """One of the paper's two tables, with the spread, the paper and the p-values."""
+    header = ("Method", "Total experiments", "Avg. success", "Percentage", "Std",
+              "95 % CI", "Paper", *(f"p vs {BASELINE_NAMES[b]}" for b in BASELINES))
     rows = []
     for method in result.methods:
-        scores = _task(method, task)
-        paper = PAPER_FIGURES.get(task, {}).get(method.name)
+        scores = method.task(task)
+        spread = result.interval(method, task)
+        figure = paper.paper_figure(task, method.name)
+        tests = [result.comparison(method.name, b, task) for b in BASELINES]
         rows.append((method.label, str(scores.tested), f"{scores.average:.2f}",
-                     f"{scores.percentage:.1f} %", "n/a" if paper is None else f"{paper:.1f} %"))
-    splits = len(result.splits)
-    per_split = len(result.splits[0].test) if result.splits else 0
-    caption = (f"{title} ({splits} random splits, {per_split} test doors each, "
-               f"seed {result.seed})")
-    return caption + "\n" + _grid(header, rows)
+                     f"{scores.percentage:.1f} %",
+                     "n/a" if spread.std is None else f"{spread.std:.1f}",
+                     "n/a" if spread.low is None else
+                     f"{max(0.0, spread.low):.1f}-{min(100.0, spread.high):.1f} %",
+                     "" if figure is None else f"{figure.percent:.2f} % ({figure.avg_success:g})",
+                     *("" if t is None else _p(t.p_value) for t in tests)))
+    caption = f"{TITLES[task]} ({result.design}, seed {result.seed})"
+    return caption + "\n" + grid(header, rows)
 
 
-def _grid(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> str:
-    widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header))]
-    lines = ["  ".join(h.ljust(w) if i == 0 else h.rjust(w)
-                       for i, (h, w) in enumerate(zip(header, widths, strict=True)))]
-    lines.append("  ".join("-" * w for w in widths))
-    for row in rows:
-        lines.append("  ".join(c.ljust(w) if i == 0 else c.rjust(w)
-                               for i, (c, w) in enumerate(zip(row, widths, strict=True))))
+def _p(value: float) -> str:
+    return "< 0.001" if value < 0.001 else f"{value:.3f}"
+
+
+def format_notes(result: ExperimentResult) -> str:
+    """What the extra columns mean, and each comparison's difference."""
+    lines = ["Std: standard deviation of the per-split percentages.  95 % CI: corrected "
+             "resampled t interval (Nadeau",
+             "and Bengio; the splits share doors, so the textbook interval is too narrow), "
+             "clipped to 0-100 %.",
+             f"Paper: {paper.SOURCE};",
+             "other doors than ours, its relational row shown beside both theories.",
+             f"p: {PAIRED_TEST}, two-sided:"]
+    for c in result.comparisons():
+        p = _p(c.test.p_value)
+        lines.append(f"  {c.method} vs {BASELINE_NAMES[c.baseline]}, "
+                     f"{c.task.replace('_', ' ')}: {c.test.difference:+.1f} points, "
+                     f"{c.test.doors_differing} doors differ, p {p if p[0] == '<' else '= ' + p}")
     return "\n".join(lines) + "\n"
 
 
-def format_confusion(method: MethodResult, task: str) -> str:
-    """Confusion matrix summed over the splits: true class by row, predicted by
-    column (expected counts for the random classifier, hence the decimals)."""
-    scores = _task(method, task)
-    matrix = scores.confusion
+def grid(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    """A text table: the first column left-aligned, the others right-aligned."""
+    widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header))]
+
+    def line(cells: Sequence[str]) -> str:
+        return "  ".join(c.ljust(w) if i == 0 else c.rjust(w)
+                         for i, (c, w) in enumerate(zip(cells, widths, strict=True))).rstrip()
+
+    return "\n".join([line(header), line(["-" * w for w in widths]),
+                      *map(line, rows)]) + "\n"
+
+
+def confusion_grid(title: str, classes: Sequence[str], matrix: np.ndarray) -> str:
+    """True class by row, predicted by column; decimals for expected counts."""
     fractional = not np.allclose(matrix, np.round(matrix))
     cell = (lambda v: f"{v:.1f}") if fractional else (lambda v: f"{int(round(v))}")
-    header = ("true \\ predicted", *scores.classes)
-    rows = [(label, *(cell(v) for v in matrix[i])) for i, label in enumerate(scores.classes)]
-    return f"{method.label}, {task.replace('_', ' ')}:\n" + _grid(header, rows)
+    rows = [(label, *(cell(v) for v in matrix[i])) for i, label in enumerate(classes)]
+    return f"{title}:\n" + grid(("true \\ predicted", *classes), rows)
+
+
+def format_confusion(method: MethodResult, task: str) -> str:
+    """Confusion matrix summed over the splits (expected counts for the random
+    classifier, hence the decimals)."""
+    scores = method.task(task)
+    return confusion_grid(f"{method.label}, {task.replace('_', ' ')}", scores.classes,
+                          scores.confusion)
 
 
 def format_parameters(result: ExperimentResult) -> str:
@@ -84,7 +123,7 @@ def format_parameters(result: ExperimentResult) -> str:
                      f"{p.point} ({p.point - bn.point:+d})",
                      f"{p.total} ({p.total - bn.total:+d})"))
     return ("Free parameters (in brackets: change from the plain Naive Bayes / "
-            "Bayesian network)\n" + _grid(header, rows))
+            "Bayesian network)\n" + grid(header, rows))
 
 
 def format_remedies(result: ExperimentResult) -> str:
@@ -95,77 +134,161 @@ def format_remedies(result: ExperimentResult) -> str:
     for method in result.methods:
         r = method.remedies
         if r is not None:
+            iterations = r.em_iterations
+            shown = (", ".join(map(str, iterations)) if len(iterations) <= 10 else
+                     f"{min(iterations)}-{max(iterations)}, median {np.median(iterations):g}")
             rows.append((method.label, str(r.training_repaired),
-                         str(r.test_rescued_by_smoothing), str(r.test_unobserved),
-                         ", ".join(map(str, r.em_iterations))))
-    return ("Impossible doors (summed over splits; see doorlog.door.model for the "
-            "remedies)\n" + _grid(header, rows))
+                         str(r.test_rescued_by_smoothing), str(r.test_unobserved), shown))
+    return ("Impossible doors (summed over splits; see doorlog.door.remedies)\n"
+            + grid(header, rows))
 
 
-def format_report(result: ExperimentResult, confusion: bool = True) -> str:
-    """Everything ``doorlog experiment`` prints."""
-    parts = [format_table(result, task, title) for task, title in TASKS]
+def format_report(result: ExperimentResult, confusion: bool = False) -> str:
+    """Everything ``doorlog experiment`` prints (the matrices with ``confusion``)."""
+    parts = [format_table(result, task) for task in TASKS]
+    parts.append(format_notes(result))
     if any(m.parameters for m in result.methods):
         parts += [format_parameters(result), format_remedies(result)]
     if confusion:
         parts.append("Confusion matrices (summed over splits)")
-        for task, _ in TASKS:
+        for task in TASKS:
             parts += [format_confusion(m, task) for m in result.methods]
     timing = ", ".join(f"{m.name} {m.seconds:.1f} s" for m in result.methods)
     parts.append(f"Time: {result.seconds:.1f} s ({timing})\n")
     return "\n".join(parts)
 
 
-def write_plot(result: ExperimentResult, path: str | pathlib.Path) -> None:
-    """Bar charts of the two tables and every confusion matrix, as one PNG
-    (matplotlib, the ``plot`` extra), written atomically."""
+@dataclass(frozen=True)
+class LabelledAccuracy:
+    """``doorlog predict --csv`` on doors with labels: each task's accuracy and
+    confusion over the doors that carry that label."""
+
+    correct: dict[str, int]
+    labelled: dict[str, int]
+    confusion: dict[str, np.ndarray]
+
+    @classmethod
+    def of(cls, table, answers) -> LabelledAccuracy | None:
+        truth = {"action": table.actions, "action_point": table.points}
+        predicted = {"action": answers.action, "action_point": answers.point}
+        classes = {"action": ACTIONS, "action_point": ACTION_POINTS}
+        correct, labelled, confusion = {}, {}, {}
+        for task in TASKS:
+            index = {c: i for i, c in enumerate(classes[task])}
+            matrix = np.zeros((len(index), len(index)), dtype=int)
+            for label, guess in zip(truth[task], predicted[task], strict=True):
+                if label is not None:
+                    matrix[index[label], guess] += 1
+            confusion[task] = matrix
+            correct[task], labelled[task] = int(np.trace(matrix)), int(matrix.sum())
+        if not any(labelled.values()):
+            return None
+        return cls(correct, labelled, confusion)
+
+    def to_dict(self) -> dict[str, object]:
+        return {"accuracy": {t: self.correct[t] / self.labelled[t] if self.labelled[t] else None
+                             for t in TASKS},
+                "labelled": self.labelled,
+                "confusion": {t: m.tolist() for t, m in self.confusion.items()}}
+
+    def text(self) -> str:
+        classes = {"action": ACTIONS, "action_point": ACTION_POINTS}
+        lines = []
+        for task in TASKS:
+            n = self.labelled[task]
+            if n:
+                lines.append(f"{task.replace('_', ' ')} accuracy: "
+                             f"{100 * self.correct[task] / n:.1f} % ({self.correct[task]}/{n} "
+                             "labelled doors)")
+        parts = ["\n".join(lines) + "\n"]
+        parts += [confusion_grid(f"confusion, {task.replace('_', ' ')}", classes[task],
+                                 self.confusion[task]) for task in TASKS if self.labelled[task]]
+        return "\n".join(parts)
+
+
+# --- plots ---------------------------------------------------------------------------
+
+def check_plot_path(path: str | pathlib.Path) -> None:
+    """Before a run: a known format, matplotlib installed, a writable folder."""
+    suffix = pathlib.Path(path).suffix.lower()
+    if suffix not in PLOT_FORMATS:
+        raise InvalidFileError(f"Cannot plot to {path}: the format comes from the extension, "
+                               f"one of {', '.join(PLOT_FORMATS)}")
+    require_matplotlib()
+    check_writable(path)
+
+
+def require_matplotlib():
+    """The matplotlib module, or the error that says how to get it."""
     try:
         import matplotlib
     except ImportError:
         raise DoorlogError("--plot needs matplotlib: pip install 'doorlog[plot]'") from None
-    matplotlib.use("Agg")
+    return matplotlib
+
+
+def write_plot(result: ExperimentResult, path: str | pathlib.Path) -> None:
+    """The two tables as bar charts (95 % intervals as error bars, the paper's
+    figures as markers) and every confusion matrix, in the format of the
+    file's extension, written atomically."""
+    check_plot_path(path)
+    require_matplotlib().use("Agg")
     from matplotlib import pyplot
 
     methods = result.methods
-    figure, axes = pyplot.subplots(3, max(2, len(methods)), figsize=(4 * len(methods), 11),
-                                   squeeze=False)
-    for column, (task, title) in enumerate(TASKS):
-        _bars(axes[0][column], methods, task, title)
-    for column in range(2, axes.shape[1]):
-        axes[0][column].axis("off")
-    for row, (task, _) in enumerate(TASKS, start=1):
-        for column in range(axes.shape[1]):
-            if column < len(methods):
-                _matrix(axes[row][column], methods[column], task)
-            else:
-                axes[row][column].axis("off")
+    columns = max(2, len(methods))
+    figure = pyplot.figure(figsize=(3.6 * columns, 11))
+    layout = figure.add_gridspec(3, 2 * columns)
+    for k, task in enumerate(TASKS):
+        _bars(figure.add_subplot(layout[0, k * columns:(k + 1) * columns]), result, task)
+    for row, task in enumerate(TASKS, start=1):
+        for column, method in enumerate(methods):
+            start = column * 2 * columns // len(methods)
+            stop = (column + 1) * 2 * columns // len(methods)
+            _matrix(figure.add_subplot(layout[row, start:stop]), method, task)
     figure.tight_layout()
     buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=80)
+    figure.savefig(buffer, format=pathlib.Path(path).suffix.lower()[1:], dpi=80)
     pyplot.close(figure)
     write_atomically(path, buffer.getvalue())
 
 
-def _bars(axis, methods: list[MethodResult], task: str, title: str) -> None:
-    values = [_task(m, task).percentage for m in methods]
-    axis.bar(range(len(methods)), values, color="tab:blue")
+def _bars(axis, result: ExperimentResult, task: str) -> None:
+    methods = result.methods
+    values = [m.task(task).percentage for m in methods]
+    intervals = [result.interval(m, task) for m in methods]
+    low = [v - (i.low if i.low is not None else v) for v, i in zip(values, intervals,
+                                                                  strict=True)]
+    high = [(i.high if i.high is not None else v) - v for v, i in zip(values, intervals,
+                                                                     strict=True)]
+    axis.bar(range(len(methods)), values, color="tab:blue", yerr=[low, high], capsize=4,
+             label="ours (bars: 95 % CI across splits)")
+    figures = [paper.paper_figure(task, m.name) for m in methods]
+    shown = [(x, f.percent) for x, f in enumerate(figures) if f is not None]
+    if shown:
+        axis.scatter(*zip(*shown, strict=True), marker="D", color="black", zorder=3,
+                     label="paper")
     axis.set_xticks(range(len(methods)), [m.name for m in methods], rotation=30)
     axis.set_ylim(0, 100)
     axis.set_ylabel("correct test doors (%)")
-    axis.set_title(title)
+    axis.set_title(TITLES[task])
+    axis.legend(loc="upper left", fontsize=7)
     for x, value in enumerate(values):
-        axis.text(x, value + 1, f"{value:.1f}", ha="center")
+        axis.text(x + 0.1, value + 1, f"{value:.1f}", ha="left", fontsize=8)
 
 
 def _matrix(axis, method: MethodResult, task: str) -> None:
-    scores = _task(method, task)
-    axis.imshow(scores.confusion, cmap="Blues")
+    scores = method.task(task)
+    matrix = scores.confusion
+    fractional = not np.allclose(matrix, np.round(matrix))
+    axis.imshow(matrix, cmap="Blues")
     ticks = range(len(scores.classes))
     axis.set_xticks(ticks, scores.classes, rotation=60, fontsize=7)
     axis.set_yticks(ticks, scores.classes, fontsize=7)
     axis.set_xlabel("predicted")
     axis.set_ylabel("true")
     axis.set_title(f"{method.name}: {task.replace('_', ' ')}", fontsize=9)
-    for (i, j), value in np.ndenumerate(scores.confusion):
+    for (i, j), value in np.ndenumerate(matrix):
         if value:
-            axis.text(j, i, f"{value:.0f}", ha="center", va="center", fontsize=7)
+            axis.text(j, i, f"{value:.1f}" if fractional else f"{value:.0f}", ha="center",
+                      va="center", fontsize=6 if fractional else 7)

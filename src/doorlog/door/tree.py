@@ -26,6 +26,8 @@ from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from statistics import NormalDist
 
+from doorlog.door.estimator import InvalidInput, InvalidParameter
+
 SMALL = 1e-6
 """Weka's ``Utils.SMALL``: the tolerance of its ``eq``, ``gr`` and ``smOrEq``."""
 
@@ -112,9 +114,9 @@ class DecisionTree:
     def __init__(self, confidence: float = 0.25, min_leaf: int = 2,
                  subtree_raising: bool = False, prune: bool = True):
         if not 0 < confidence <= 0.5:
-            raise ValueError(f"confidence must be in (0, 0.5], got {confidence}")
+            raise InvalidParameter(f"confidence must be in (0, 0.5], got {confidence}")
         if min_leaf < 1:
-            raise ValueError(f"min_leaf must be at least 1, got {min_leaf}")
+            raise InvalidParameter(f"min_leaf must be at least 1, got {min_leaf}")
         self.confidence = confidence
         self.min_leaf = min_leaf
         self.subtree_raising = subtree_raising
@@ -131,7 +133,7 @@ class DecisionTree:
         order for ties; by default the sorted observed labels.
         """
         if not rows or len(rows) != len(labels):
-            raise ValueError(f"need as many labels as rows (>0), got {len(rows)} rows "
+            raise InvalidInput(f"need as many labels as rows (>0), got {len(rows)} rows "
                              f"and {len(labels)} labels")
         if values is None:
             values = {name: sorted({row[name] for row in rows}) for name in rows[0]}
@@ -148,7 +150,17 @@ class DecisionTree:
 
     def predict(self, rows: Sequence[Mapping[str, str]]) -> list[str]:
         """The class of each row (the tree must be fitted)."""
-        return [self.classes[self._leaf_class(self._encode(row))] for row in rows]
+        return [self.classes[self._leaf(self._encode(row)).majority()] for row in rows]
+
+    def predict_proba(self, rows: Sequence[Mapping[str, str]]) -> list[list[float]]:
+        """Each row's class frequencies at the leaf it reaches (its parent's for an
+        empty leaf), in ``classes`` order: the distribution ``predict`` takes the
+        majority of."""
+        result = []
+        for row in rows:
+            node = self._leaf(self._encode(row))
+            result.append([count / node.total for count in node.counts])
+        return result
 
     @property
     def num_leaves(self) -> int:
@@ -174,15 +186,15 @@ class DecisionTree:
         encoded = {}
         for name, vals in self.values.items():
             if name not in row:
-                raise ValueError(f"row {dict(row)} has no attribute {name!r}")
+                raise InvalidInput(f"row {dict(row)} has no attribute {name!r}")
             if row[name] not in vals:
-                raise ValueError(f"{name} = {row[name]!r} is not one of {vals}")
+                raise InvalidInput(f"{name} = {row[name]!r} is not one of {vals}")
             encoded[name] = vals.index(row[name])
         return encoded
 
     def _class_index(self, label: str) -> int:
         if label not in self.classes:
-            raise ValueError(f"class {label!r} is not one of {self.classes}")
+            raise InvalidInput(f"class {label!r} is not one of {self.classes}")
         return self.classes.index(label)
 
     def _attributes_with_few_values(self, n: int) -> set[str]:
@@ -287,14 +299,15 @@ class DecisionTree:
 
     # -- using the tree --------------------------------------------------------------
 
-    def _leaf_class(self, encoded: dict[str, int]) -> int:
+    def _leaf(self, encoded: dict[str, int]) -> _Node:
+        """The leaf a row reaches, or the parent of the empty leaf it reaches."""
         node = self.root
         while not node.is_leaf:
             child = node.children[encoded[node.attribute]]
             if child.total < SMALL:
-                return node.majority()
+                return node
             node = child
-        return node.majority()
+        return node
 
     def _label(self, node: _Node, parent: _Node) -> str:
         shown = node if node.total > SMALL else parent

@@ -31,6 +31,8 @@ class Example:
     observations: tuple[tuple[Term, bool], ...]
     name: str
     """Where it comes from, for messages: ``file:line`` or ``example 3``."""
+    weight: float = 1.0
+    """How many times it was observed: n identical examples may be given once."""
 
 
 def read_examples(path: str | Path) -> list[Example]:

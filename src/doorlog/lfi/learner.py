@@ -130,7 +130,7 @@ def _example_groups(program: Program, examples: list[Example], parameters, knowl
     """Ground every observed atom once; group the examples by their observed atoms."""
     grounder = Grounder(program.db, learnable={i: p.value for i, p in parameters.items()})
     literal: dict[Term, int | None] = {}
-    by_atoms: dict[tuple, dict[tuple, list[str]]] = {}
+    by_atoms: dict[tuple, dict[tuple, list[Example]]] = {}
     skipped = []
     for example in examples:
         values = _consistent_values(example)
@@ -143,14 +143,15 @@ def _example_groups(program: Program, examples: list[Example], parameters, knowl
             continue
         atoms = tuple(sorted(kept, key=str))
         by_atoms.setdefault(atoms, {}).setdefault(tuple(kept[a] for a in atoms), []).append(
-            example.name)
+            example)
     grounder.program.check_groups()
     groups: list[ExampleGroup] = []
     for atoms, patterns in _merged(grounder, by_atoms, literal).items():
         rows = np.array([[-1 if v is None else int(v) for v in p] for p in patterns],
                         dtype=np.int8).reshape(len(patterns), len(atoms))
-        names = list(patterns.values())
-        multiplicity = np.array([len(n) for n in names], dtype=float)
+        names = [[e.name for e in same] for same in patterns.values()]
+        multiplicity = np.array([sum(e.weight for e in same) for same in patterns.values()],
+                                dtype=float)
         literals = tuple(literal[a] for a in atoms)
         prefer = groups[-1].circuit.order if groups else prefer  # groups are alike
         groups.append(ExampleGroup(grounder.program, literals, rows, multiplicity, names,
@@ -162,8 +163,8 @@ MERGE_GROWTH = 2.0
 """Merge all observed-atom sets into one circuit when it is at most this much bigger."""
 
 
-def _merged(grounder: Grounder, by_atoms: dict[tuple, dict[tuple, list[str]]],
-            literal: dict) -> dict[tuple, dict[tuple, list[str]]]:
+def _merged(grounder: Grounder, by_atoms: dict[tuple, dict[tuple, list[Example]]],
+            literal: dict) -> dict[tuple, dict[tuple, list[Example]]]:
     """One group over the union of the observed atoms, if that costs little.
 
     Examples that leave out some atoms (hidden variables) then share a single
@@ -179,11 +180,11 @@ def _merged(grounder: Grounder, by_atoms: dict[tuple, dict[tuple, list[str]]],
     union = tuple(sorted({a for atoms in by_atoms for a in atoms}, key=str))
     if len(program.relevant_nodes([abs(literal[a]) for a in union])) > MERGE_GROWTH * max(sizes):
         return by_atoms
-    merged: dict[tuple, list[str]] = {}
+    merged: dict[tuple, list[Example]] = {}
     for atoms, patterns in by_atoms.items():
-        for values, names in patterns.items():
+        for values, same in patterns.items():
             known = dict(zip(atoms, values, strict=True))
-            merged.setdefault(tuple(known.get(a) for a in union), []).extend(names)
+            merged.setdefault(tuple(known.get(a) for a in union), []).extend(same)
     return {union: merged}
 
 

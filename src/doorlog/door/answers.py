@@ -1,0 +1,90 @@
+"""What a door model answers: per door, as arrays (:class:`DoorAnswers`) or as
+one :class:`Prediction` each; and what ``fit`` did (:class:`FitSummary`)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from doorlog.door.data import ACTION_POINTS, ACTIONS
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """One door's answer: MAP action, then MAP action point for that action."""
+
+    door_id: str
+    action: str
+    action_probabilities: dict[str, float]
+    action_point: str
+    point_probabilities: dict[str, float]
+    """P(point | features, the MAP action): what chose ``action_point``."""
+    point_marginal: dict[str, float] = field(default_factory=dict)
+    """P(point | features), the action marginalised out."""
+    unobserved: tuple[str, ...] = ()
+    """Features the remedy left unobserved (empty for an ordinary door)."""
+
+    def to_dict(self) -> dict[str, object]:
+        return {"id": self.door_id, "action": self.action,
+                "action_probabilities": self.action_probabilities,
+                "action_point": self.action_point,
+                "point_probabilities": self.point_probabilities,
+                "point_probabilities_marginal": self.point_marginal,
+                "unobserved_features": list(self.unobserved)}
+
+
+@dataclass(frozen=True, eq=False)
+class DoorAnswers:
+    """Every door's answers, as arrays (one row per door; classes in the paper's order)."""
+
+    ids: list[str]
+    action: np.ndarray
+    """MAP action, as an index into ACTIONS."""
+    action_proba: np.ndarray
+    """P(action | features), columns in ACTIONS order."""
+    point: np.ndarray
+    """MAP action point given the MAP action, as an index into ACTION_POINTS."""
+    point_given_action: np.ndarray
+    """P(point | features, MAP action), columns in ACTION_POINTS order."""
+    point_marginal: np.ndarray
+    """P(point | features), columns in ACTION_POINTS order."""
+    unobserved: list[tuple[str, ...]]
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+    def labels(self) -> np.ndarray:
+        """``(n, 2)``: each door's predicted action and action point, as names."""
+        result = np.empty((len(self), 2), dtype=object)
+        result[:, 0] = np.array(ACTIONS, dtype=object)[self.action]
+        result[:, 1] = np.array(ACTION_POINTS, dtype=object)[self.point]
+        return result
+
+    def predictions(self) -> list[Prediction]:
+        return [Prediction(door_id, ACTIONS[a], _named(ACTIONS, a_row), ACTION_POINTS[p],
+                           _named(ACTION_POINTS, p_row), _named(ACTION_POINTS, m_row), dropped)
+                for door_id, a, a_row, p, p_row, m_row, dropped
+                in zip(self.ids, self.action, self.action_proba, self.point,
+                       self.point_given_action, self.point_marginal, self.unobserved,
+                       strict=True)]
+
+
+@dataclass
+class FitSummary:
+    """What ``fit`` did, for reports: EM's run and the remedies it needed."""
+
+    doors: int
+    iterations: int
+    log_likelihood: float
+    repaired: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    """Training door id -> features left unobserved (it contradicted the theory)."""
+    unsupported: list[str] = field(default_factory=list)
+    """Parameters no training door informed (smoothed to uniform)."""
+    distinct: int = 0
+    """Distinct (features, labels) combinations among the training doors."""
+
+
+def _named(names: Sequence[str], values: np.ndarray) -> dict[str, float]:
+    return {name: float(value) for name, value in zip(names, values, strict=True)}

@@ -1,0 +1,1 @@
+../src/doorlog/theories/door_paper.pl
