@@ -60,7 +60,8 @@ def _learn(args: argparse.Namespace) -> int:
     progress = Progress("EM", unit="it", quiet=args.quiet)
     result = learn(args.model, args.examples, max_iter=args.max_iter,
                    min_improvement=args.min_improvement, seed=args.seed,
-                   knowledge=args.knowledge, skip_inconsistent=args.skip_inconsistent,
+                   knowledge=args.knowledge or "bdd",
+                   skip_inconsistent=args.skip_inconsistent,
                    progress=lambda i, ll: progress.update(i, f"log-likelihood {ll!r}"))
     progress.close()
     if args.output:
@@ -139,7 +140,9 @@ def _parser(with_applications: bool = True) -> argparse.ArgumentParser:
     learn.add_argument("--min-improvement", "-d", type=float, default=1e-10,
                        help="stop when the log-likelihood improves by less (default 1e-10)")
     learn.add_argument("--seed", "-s", type=int, default=0, help="seed for t(_) starts")
-    learn.add_argument("--knowledge", "-k", choices=compilers(), default="bdd")
+    learn.add_argument("--knowledge", "-k", choices=compilers(),
+                       help="knowledge compiler (default: bdd; an application may choose "
+                       "its own)")
     learn.add_argument("--skip-inconsistent", action="store_true",
                        help="leave out impossible examples instead of failing")
     learn.add_argument("--json", action="store_true", help="print a JSON summary")

@@ -72,9 +72,10 @@ def learn_csv_command(args: argparse.Namespace) -> int:
     if args.output:
         check_writable(args.output)
     table = read_table(args.examples)
+    options = {"knowledge": args.knowledge} if args.knowledge else {}
     model = DoorModel(args.model, thresholds=thresholds_option(args), max_iter=args.max_iter,
                       min_improvement=args.min_improvement, seed=args.seed,
-                      knowledge=args.knowledge).fit(table)
+                      **options).fit(table)
     summary = model.summary_
     if args.output:
         model.save(args.output)

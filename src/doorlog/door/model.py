@@ -29,7 +29,7 @@ import json
 import numbers
 import pathlib
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from importlib import resources
 
 import numpy as np
@@ -76,6 +76,18 @@ POINT_ATOMS: tuple[str, ...] = tuple(f"action_point({p})" for p in ACTION_POINTS
 
 DOOR_PREDICATES: tuple[str, ...] = ("action", "action_point", *FEATURES)
 """What a door model defines (each with arity 1): the labels and the features."""
+
+KNOWLEDGE = "ddnnf"
+"""The door model's compiler.  Both are exact and learn the same model (weights
+agree to 2e-16 on every split), but the door theories' circuits are much
+smaller as d-DNNF: ``door_paper``'s EM circuit has 1,437 nodes in 28 levels
+against the BDD's 20,042 in 405, and an E-step costs per level, so
+``doorlog experiment`` spends a third of the time."""
+
+NOISE = 1e-12
+"""Learnt values below this are EM's rounding residue (a head no training door
+reached comes out near 1e-31, not 0) and count as 0 when asking which doors
+the unsmoothed model rules out."""
 
 POINT_PROBABILITIES = ("marginal", "given_action")
 """``predict_proba``'s two readings of P(action point): see ``DoorModel.predict_proba``."""
@@ -144,7 +156,7 @@ class DoorModel(Estimator):
                  thresholds: Thresholds | Mapping | str | pathlib.Path | None = None,
                  pseudo_count: float = PSEUDO_COUNT, max_iter: int = 1000,
                  min_improvement: float = 1e-10, seed: int | None = 0,
-                 knowledge: str = "bdd"):
+                 knowledge: str = KNOWLEDGE):
         self.theory = theory
         self.thresholds = thresholds
         self.pseudo_count = pseudo_count
@@ -185,7 +197,8 @@ class DoorModel(Estimator):
             max_iter=self.max_iter, min_improvement=self.min_improvement, seed=self.seed,
             knowledge=self.knowledge, prefer=theory.counts.batch.circuit.order)
         _, disjunctions = find_parameters(theory.program.db, self.seed)
-        self._learnt = theory.counts.with_parameters(result.parameters)
+        self._learnt = theory.counts.with_parameters(
+            [replace(p, value=0.0 if p.value < NOISE else p.value) for p in result.parameters])
         smoothed = smooth(result.parameters, disjunctions,
                           self._learnt.supports(examples, counts.astype(float)),
                           self.pseudo_count, soft_rule_counts(theory.program))
