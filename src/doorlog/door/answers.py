@@ -36,10 +36,9 @@ class Prediction:
 
 
 @dataclass(frozen=True, eq=False)
-class DoorAnswers:
-    """Every door's answers, as arrays (one row per door; classes in the paper's order)."""
+class Answers:
+    """The answers for some distinct feature combinations (classes in the paper's order)."""
 
-    ids: list[str]
     action: np.ndarray
     """MAP action, as an index into ACTIONS."""
     action_proba: np.ndarray
@@ -51,9 +50,45 @@ class DoorAnswers:
     point_marginal: np.ndarray
     """P(point | features), columns in ACTION_POINTS order."""
     unobserved: list[tuple[str, ...]]
+    """Features the remedy left unobserved (empty for an ordinary door)."""
+
+
+class DoorAnswers:
+    """Every door's answers: the attributes of :class:`Answers`, one row per door.
+
+    Doors with the same features have the same answers, so they are held once
+    per distinct combination (``distinct``), and ``rows[i]`` is door i's.
+    """
+
+    def __init__(self, ids: list[str], rows: np.ndarray, distinct: Answers):
+        self.ids, self.rows, self.distinct = ids, rows, distinct
 
     def __len__(self) -> int:
         return len(self.ids)
+
+    @property
+    def action(self) -> np.ndarray:
+        return self.distinct.action[self.rows]
+
+    @property
+    def action_proba(self) -> np.ndarray:
+        return self.distinct.action_proba[self.rows]
+
+    @property
+    def point(self) -> np.ndarray:
+        return self.distinct.point[self.rows]
+
+    @property
+    def point_given_action(self) -> np.ndarray:
+        return self.distinct.point_given_action[self.rows]
+
+    @property
+    def point_marginal(self) -> np.ndarray:
+        return self.distinct.point_marginal[self.rows]
+
+    @property
+    def unobserved(self) -> list[tuple[str, ...]]:
+        return [self.distinct.unobserved[k] for k in self.rows]
 
     def labels(self) -> np.ndarray:
         """``(n, 2)``: each door's predicted action and action point, as names."""
@@ -63,12 +98,12 @@ class DoorAnswers:
         return result
 
     def predictions(self) -> list[Prediction]:
-        return [Prediction(door_id, ACTIONS[a], _named(ACTIONS, a_row), ACTION_POINTS[p],
-                           _named(ACTION_POINTS, p_row), _named(ACTION_POINTS, m_row), dropped)
-                for door_id, a, a_row, p, p_row, m_row, dropped
-                in zip(self.ids, self.action, self.action_proba, self.point,
-                       self.point_given_action, self.point_marginal, self.unobserved,
-                       strict=True)]
+        d = self.distinct
+        return [Prediction(door_id, ACTIONS[d.action[k]], _named(ACTIONS, d.action_proba[k]),
+                           ACTION_POINTS[d.point[k]],
+                           _named(ACTION_POINTS, d.point_given_action[k]),
+                           _named(ACTION_POINTS, d.point_marginal[k]), d.unobserved[k])
+                for door_id, k in zip(self.ids, self.rows, strict=True)]
 
 
 @dataclass

@@ -161,17 +161,17 @@ def load_model(name: str, thresholds: Thresholds | None) -> DoorModel:
 
 
 def _csv_lines(answers: DoorAnswers) -> str:
+    """One line per door; the part after the id is the same for doors with the
+    same features, so it is written once per distinct combination."""
     from doorlog.door.data import ACTION_POINTS, ACTIONS
 
-    rows = range(len(answers))
-    p_action = answers.action_proba[rows, answers.action]
-    p_point = answers.point_given_action[rows, answers.point]
-    lines = ["id,action,p_action,action_point,p_action_point,unobserved\n"]
-    lines += [f"{door_id},{ACTIONS[a]},{pa:.6f},{ACTION_POINTS[p]},{pp:.6f},{' '.join(u)}\n"
-              for door_id, a, pa, p, pp, u in zip(answers.ids, answers.action, p_action,
-                                                  answers.point, p_point, answers.unobserved,
-                                                  strict=True)]
-    return "".join(lines)
+    d = answers.distinct
+    tails = [f"{ACTIONS[a]},{d.action_proba[k, a]:.6f},{ACTION_POINTS[p]},"
+             f"{d.point_given_action[k, p]:.6f},{' '.join(d.unobserved[k])}\n"
+             for k, (a, p) in enumerate(zip(d.action, d.point, strict=True))]
+    return "".join(["id,action,p_action,action_point,p_action_point,unobserved\n",
+                    *(f"{door_id},{tails[k]}" for door_id, k in zip(answers.ids, answers.rows,
+                                                                    strict=True))])
 
 
 def _accuracy(table, answers: DoorAnswers):

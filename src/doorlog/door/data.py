@@ -21,6 +21,7 @@ import csv
 import pathlib
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from operator import itemgetter
 
 import numpy as np
 
@@ -230,10 +231,27 @@ def read_table(path: str | pathlib.Path, *, require_labels: bool = True,
         raise DataError(f"cannot read the file ({error.strerror or error})", source) from None
     except UnicodeDecodeError:
         raise DataError("the file is not UTF-8 text", source) from None
-    columns = dict(zip(header, zip(*cells, strict=True), strict=True)) if cells else {
-        name: () for name in header}
+    checked = {"id", *BOX_COLUMNS, *LABEL_COLUMNS}
+    columns = {name: list(map(itemgetter(j), cells)) if name in checked else _Column(cells, j)
+               for j, name in enumerate(header)}
     return table_from_columns(columns, len(lines), CsvRows(source, lines),
                               require_labels=require_labels, min_inside=min_inside)
+
+
+class _Column(Sequence):
+    """One column of the rows, read when asked: the columns no check needs
+    (``source_image``, ...) are never copied out of 100,000 rows."""
+
+    def __init__(self, rows: list[list[str]], index: int):
+        self.rows, self.index = rows, index
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [row[self.index] for row in self.rows[i]]
+        return self.rows[i][self.index]
 
 
 def _read_rows(reader, source: str, require_labels: bool):
@@ -374,7 +392,7 @@ class TableChecks:
         try:
             if bool in set(map(type, cells)):
                 raise TypeError
-            values = np.array([float(c) for c in cells], dtype=float)
+            values = np.fromiter(map(float, cells), dtype=float, count=len(cells))
         except (TypeError, ValueError):
             values = np.full(self.n, np.nan)
             problems = {}
@@ -454,6 +472,8 @@ class TableChecks:
         return values
 
     def unique(self, ids: list[str]) -> None:
+        if len(set(ids)) == len(ids):
+            return
         first: dict[str, int] = {}
         problems = {}
         for i, identifier in enumerate(ids):

@@ -35,7 +35,7 @@ from importlib import resources
 import numpy as np
 
 from doorlog.batch import BatchQuery
-from doorlog.door.answers import DoorAnswers, FitSummary, Prediction
+from doorlog.door.answers import Answers, DoorAnswers, FitSummary, Prediction
 from doorlog.door.data import ACTION_POINTS, ACTIONS
 from doorlog.door.estimator import Estimator, InvalidParameter, not_fitted
 from doorlog.door.features import (
@@ -321,9 +321,8 @@ class DoorModel(Estimator):
                  for row, b in zip(evidence, best, strict=True)]
         points = (batch.probabilities(given)[:, len(ACTIONS):] if given
                   else np.zeros((0, len(ACTION_POINTS))))
-        return DoorAnswers(table.ids, best[inverse], actions[inverse],
-                           _argmax(points)[inverse], points[inverse],
-                           answers[:, len(ACTIONS):][inverse], [dropped[k] for k in inverse])
+        return DoorAnswers(table.ids, inverse, Answers(
+            best, actions, _argmax(points), points, answers[:, len(ACTIONS):], dropped))
 
     def predict_doors(self, X) -> list[Prediction]:
         """:meth:`answer`, as one :class:`Prediction` per door."""

@@ -174,11 +174,12 @@ class LabelledAccuracy:
         classes = {"action": ACTIONS, "action_point": ACTION_POINTS}
         correct, labelled, confusion = {}, {}, {}
         for task in TASKS:
-            index = {c: i for i, c in enumerate(classes[task])}
-            matrix = np.zeros((len(index), len(index)), dtype=int)
-            for label, guess in zip(truth[task], predicted[task], strict=True):
-                if label is not None:
-                    matrix[index[label], guess] += 1
+            index = {c: i for i, c in enumerate(classes[task])} | {None: -1}
+            true = np.fromiter(map(index.__getitem__, truth[task]), dtype=int,
+                               count=len(truth[task]))
+            known = true >= 0
+            matrix = np.zeros((len(classes[task]),) * 2, dtype=int)
+            np.add.at(matrix, (true[known], predicted[task][known]), 1)
             confusion[task] = matrix
             correct[task], labelled[task] = int(np.trace(matrix)), int(matrix.sum())
         if not any(labelled.values()):
