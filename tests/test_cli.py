@@ -184,3 +184,75 @@ def test_learn_impossible_example_fails_unless_skipped(tmp_path):
     skipped = doorlog(tmp_path, "learn", model, "data.ev", "--skip-inconsistent")
     assert skipped.returncode == 0, skipped.stderr
     assert "skipped 1 impossible examples: data.ev:3" in skipped.stdout
+
+
+# --- applications: the door commands come through a hook ---------------------------
+
+def test_the_engines_command_line_imports_nothing_from_an_application():
+    import ast
+
+    tree = ast.parse((SRC / "doorlog" / "cli.py").read_text())
+    modules = {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)}
+    modules |= {alias.name for node in ast.walk(tree) if isinstance(node, ast.Import)
+                for alias in node.names}
+    assert not any(m and m.startswith("doorlog.door") for m in modules)
+
+
+def test_a_plain_query_loads_no_application_no_numpy_no_metadata(tmp_path):
+    env = dict(os.environ, PYTHONPATH=str(SRC))
+    result = subprocess.run([sys.executable, "-X", "importtime", "-m", "doorlog.cli", "query",
+                             write(tmp_path, PROGRAM)], cwd=tmp_path, env=env,
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    imported = {line.rsplit("|", 1)[-1].strip() for line in result.stderr.splitlines()
+                if line.startswith("import time:")}
+    assert "doorlog.program" in imported
+    for heavy in ("doorlog.door", "numpy", "importlib.metadata"):
+        assert heavy not in imported
+
+
+def test_help_lists_the_commands_applications_register(tmp_path):
+    result = doorlog(tmp_path, "--help")
+    assert result.returncode == 0
+    assert "predict" in result.stdout and "experiment" in result.stdout
+    learn = doorlog(tmp_path, "learn", "--help")
+    assert ".csv examples (door)" in learn.stdout and "--thresholds" in learn.stdout
+
+
+def test_an_application_adds_a_command_and_a_learn_format_through_the_hook(capsys):
+    from doorlog import cli
+
+    parser = cli._parser(with_applications=False)
+    commands = next(a for a in parser._actions if a.dest == "command")
+    hook = cli.CommandLine(commands, commands.choices["learn"], "demo")
+    hello = hook.add_command("hello", help="say hello")
+    hello.set_defaults(run=lambda args: print("hello") or 0)
+    group = hook.add_learn_format(".demo", lambda args: print(f"demo {args.level}") or 0,
+                                  "demo examples")
+    group.add_argument("--level", type=int, default=1)
+    for argv, out in ((["hello"], "hello\n"), (["learn", "m.pl", "x.DEMO", "--level", "3"],
+                                               "demo 3\n")):
+        args = parser.parse_args(argv)
+        assert args.run(args) == 0
+        assert capsys.readouterr().out == out
+
+
+# --- progress ----------------------------------------------------------------------------
+
+def test_progress_is_silent_at_first_then_plain_lines_at_most_once_an_interval():
+    import io
+
+    from doorlog.progress import Progress
+
+    quiet_start = io.StringIO()
+    progress = Progress("EM", stream=quiet_start)
+    progress.update(1, "fast")
+    assert quiet_start.getvalue() == ""              # within DELAY: nothing
+    lines = io.StringIO()
+    progress = Progress("experiment", total=3, stream=lines, delay=0.0, interval=3600.0)
+    for done in (1, 2, 3):
+        progress.update(done, f"step {done}")
+    assert lines.getvalue() == "experiment 1/3: step 1\nexperiment 3/3: step 3\n"
+    silent = io.StringIO()
+    Progress("x", total=1, stream=silent, quiet=True, delay=0.0).update(1, "done")
+    assert silent.getvalue() == ""

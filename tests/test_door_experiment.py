@@ -20,7 +20,7 @@ from doorlog.door.experiment import (
     run_experiment,
 )
 from doorlog.door.report import format_report
-from doorlog.door.splits import ExperimentError, random_splits
+from doorlog.door.splits import ExperimentError, fold_splits, random_splits
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 DOORS = load_doors(ROOT / "data" / "doors.csv")
@@ -122,3 +122,96 @@ def test_background_rules_remove_parameters():
 def test_splits_that_leave_nothing_to_train_or_test_are_errors(repeats, train_size):
     with pytest.raises(ExperimentError):
         random_splits(DOORS, repeats, train_size)
+
+
+# --- the paper's figures --------------------------------------------------------------
+
+def test_the_tables_show_the_papers_figures_beside_ours(result):
+    report = format_report(result)
+    table2, table3 = report.split("Table 3.")[0], report.split("Table 3.")[1].split("\n\n")[0]
+    rows = {line.split("  ")[0]: line for line in table2.splitlines()}
+    assert "28.67 % (8.6)" in rows["Random classifier"]
+    assert "30.67 % (9.2)" in rows["Majority classifier"]
+    assert "71.33 % (21.4)" in rows["C4.5 tree (J48)"]
+    assert "78.67 % (23.6)" in rows["Relational, door_paper.pl"]
+    assert "78.67 % (23.6)" in rows["Relational, door.pl"]
+    assert "76.67 % (23)" in table3 and "53.33 % (16)" in table3
+
+
+def test_the_papers_figures_are_the_shared_copys():
+    import json
+
+    from conftest import shared_dir
+
+    from doorlog.door.paper import PAPER_FIGURES
+    tables = json.loads((shared_dir("paper") / "tables.json").read_text())
+    for task in ("action", "action_point"):
+        for method, figure in PAPER_FIGURES[task].items():
+            assert (figure.avg_success, figure.percent) == (
+                tables[task][method]["avg_success"], tables[task][method]["percent"])
+        assert set(PAPER_FIGURES[task]) == set(tables[task])
+
+
+# --- statistics in the tables and the JSON ---------------------------------------------
+
+def test_tables_have_spread_intervals_and_paired_p_values(result):
+    table = format_report(result).split("\n\n")[0]
+    header = table.splitlines()[1]
+    assert all(name in header for name in ("Std", "95 % CI", "Paper", "p vs J48",
+                                           "p vs majority"))
+    door_row = next(line for line in table.splitlines() if line.startswith("Relational, door.pl"))
+    test = result.comparison("door", "majority", "action")
+    assert f"{test.p_value:.3f}" in door_row or "< 0.001" in door_row
+
+
+def test_json_records_every_test_door_and_the_statistics(result):
+    data = result.to_dict()
+    door = data["methods"]["door"]
+    assert len(door["doors"]) == 5 and all(len(split) == 30 for split in door["doors"])
+    for split, records in zip(result.splits, door["doors"], strict=True):
+        assert [r["id"] for r in records] == list(split.test)
+        for record in records:
+            truth = BY_ID[record["id"]]
+            assert record["action"]["true"] == truth.action
+            assert record["action_point"]["true"] == truth.action_point
+            assert record["action"]["correct"] == (record["action"]["predicted"]
+                                                   == truth.action)
+            assert sum(record["action"]["probabilities"].values()) == pytest.approx(1)
+    per_split = [100 * sum(r["action"]["correct"] for r in split) / 30
+                 for split in door["doors"]]
+    assert door["action"]["mean"] == pytest.approx(sum(per_split) / 5)
+    assert data["methods"]["random"]["doors"][0][0]["action"]["predicted"] is None
+    compared = {(c["method"], c["baseline"], c["task"]): c for c in data["comparisons"]}
+    assert set(compared) == {(m, b, t) for m in ("door_paper", "door")
+                             for b in ("j48", "majority") for t in ("action", "action_point")}
+    majority = data["methods"]["majority"]["doors"]
+    differences = [sum(r["action"]["correct"] for r in ours) / 0.3
+                   - sum(r["action"]["correct"] for r in theirs) / 0.3
+                   for ours, theirs in zip(door["doors"], majority, strict=True)]
+    assert compared[("door", "majority", "action")]["difference_points"] == pytest.approx(
+        sum(differences) / 5)
+    assert data["paper"]["figures"]["action"]["relational"]["percent"] == 78.67
+
+
+# --- other designs and data sets ----------------------------------------------------------
+
+QUICK = ("random", "majority", "j48", "door")
+
+
+def test_k_fold_tests_every_door_exactly_once():
+    splits = fold_splits(DOORS, 7, seed=3)
+    tested = [i for s in splits for i in s.test]
+    assert sorted(tested) == sorted(BY_ID) and len(tested) == 60
+    assert [len(s.test) for s in splits] == [9, 9, 9, 9, 8, 8, 8]
+    assert all(set(s.train) == set(BY_ID) - set(s.test) for s in splits)
+    result = run_experiment(DOORS, splits, methods=QUICK)
+    assert result.design == "7-fold cross-validation, 60 doors"
+    assert result.method("door").action.tested == 60
+
+
+def test_a_data_set_of_forty_doors_is_split_in_halves():
+    splits = random_splits(DOORS[:40], repeats=3, seed=1)
+    assert all(len(s.train) == len(s.test) == 20 for s in splits)
+    result = run_experiment(DOORS[:40], splits, methods=QUICK)
+    assert "3 random splits, 20 training / 20 test doors" in format_report(result)
+    assert random_splits(DOORS[:40], 2, train_size=25)[0].test.__len__() == 15

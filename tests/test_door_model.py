@@ -1,13 +1,11 @@
 """The door theories' background rules, the remedies for impossible doors, and
-the door subcommands end to end (through a real subprocess)."""
+how the model counts doors (the command line: test_door_cli.py; the
+scikit-learn contract: test_door_estimator.py)."""
 
 from __future__ import annotations
 
-import json
-import os
 import pathlib
-import subprocess
-import sys
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -215,85 +213,21 @@ def test_estimator_accepts_a_dataframe():
     assert len(model.predict(frame.iloc[30:])) == 30
 
 
-# --- the command line ---------------------------------------------------------------
+# --- doors are counted ------------------------------------------------------------
 
-def doorlog(cwd: pathlib.Path, *args: str) -> subprocess.CompletedProcess[str]:
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT / "src"), env.get("PYTHONPATH"))
-                                        if p)
-    return subprocess.run([sys.executable, "-m", "doorlog.cli", *args], cwd=cwd, env=env,
-                          capture_output=True, text=True, timeout=600)
+def copies(doors: list[Door], times: int) -> list[Door]:
+    return [replace(d, id=f"{d.id}-{k}") for k in range(times) for d in doors]
 
 
-def assert_one_line_error(result: subprocess.CompletedProcess[str], name: str) -> None:
-    assert result.returncode == 1
-    assert result.stderr.startswith(name) and result.stderr.count("\n") == 1
-    assert "Traceback" not in result.stderr
+def test_fit_counts_each_distinct_door_once_and_order_does_not_matter():
+    distinct = {(tuple(discretise(d).values()), d.action, d.action_point) for d in DOORS}
+    model = DoorModel("door").fit(copies(DOORS, 3))
+    assert (model.summary_.doors, model.summary_.distinct) == (180, len(distinct))
+    shuffled = DoorModel("door").fit(copies(list(reversed(DOORS)), 3))
+    assert shuffled.weights_ == pytest.approx(model.weights_, abs=1e-14)
 
 
-@pytest.fixture(scope="module")
-def model_file(tmp_path_factory) -> pathlib.Path:
-    folder = tmp_path_factory.mktemp("cli")
-    result = doorlog(folder, "learn", "door", str(DATA), "-o", "door_model.pl")
-    assert result.returncode == 0, result.stderr
-    return folder / "door_model.pl"
-
-
-def test_cli_learn_from_csv_writes_a_model(model_file):
-    text = model_file.read_text()
-    assert "t(_)" not in text and "% doorlog-thresholds:" in text
-    assert [p.name for p in model_file.parent.iterdir() if p.name.startswith(".")] == []
-
-
-def test_cli_predict_one_door(model_file):
-    door = BY_ID["dd005"]
-    boxes = [str(v) for box in (door.door, door.handle)
-             for v in (box.xmin, box.ymin, box.xmax, box.ymax)]
-    result = doorlog(model_file.parent, "predict", model_file.name, "--door", *boxes[:4],
-                     "--handle", *boxes[4:], "--json")
-    assert result.returncode == 0, result.stderr
-    data = json.loads(result.stdout)
-    assert set(data["action_probabilities"]) == set(ACTIONS)
-    assert len(data["point_probabilities"]) == 5
-    text = doorlog(model_file.parent, "predict", model_file.name, "--door", *boxes[:4],
-                   "--handle", *boxes[4:])
-    assert text.stdout.startswith(f"action: {data['action']}\n")
-    assert f"action point (for {data['action']}): {data['action_point']}" in text.stdout
-
-
-def test_cli_predict_csv(model_file):
-    result = doorlog(model_file.parent, "predict", model_file.name, "--csv", str(DATA))
-    assert result.returncode == 0, result.stderr
-    lines = result.stdout.splitlines()
-    assert lines[0].startswith("id,action,") and len(lines) == 61
-
-
-@pytest.mark.parametrize("args, error", [
-    (["predict", "door_model.pl", "--door", "10", "10", "5", "50", "--handle",
-      "1", "1", "2", "2"], "EmptyBox"),
-    (["predict", "door_model.pl"], "DoorlogError"),
-    (["predict", "missing.pl", "--csv", str(DATA)], "TheoryNotFound"),
-    (["experiment", "--data", "missing.csv"], "DataError"),
-    (["experiment", "--splits", "3", "--data", str(ROOT / "tests" / "test_door_model.py")],
-     "MissingColumn"),
-])
-def test_cli_errors_are_one_line(model_file, args, error):
-    assert_one_line_error(doorlog(model_file.parent, *args), error)
-
-
-def test_cli_experiment_writes_json_and_plot(tmp_path):
-    args = ["experiment", "--data", str(DATA), "--splits", "1", "--json", "out.json"]
-    try:
-        import matplotlib  # noqa: F401
-        args += ["--plot", "out.png"]
-    except ImportError:
-        pass
-    result = doorlog(tmp_path, *args)
-    assert result.returncode == 0, result.stderr
-    assert "Table 2. Action recognition" in result.stdout
-    data = json.loads((tmp_path / "out.json").read_text())
-    assert data["methods"]["door"]["action"]["total"] == 30
-    if "--plot" in args:
-        assert (tmp_path / "out.png").read_bytes().startswith(b"\x89PNG")
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
-        ["out.json"] + (["out.png"] if "--plot" in args else []))
+def test_prediction_is_per_door_whatever_the_repeats(learnt_door):
+    once = [p.to_dict() for p in learnt_door.predict_doors(DOORS[:10])]
+    twice = [p.to_dict() for p in learnt_door.predict_doors(copies(DOORS[:10], 2))]
+    assert [p | {"id": p["id"][:-2]} for p in twice] == once * 2

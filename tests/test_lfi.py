@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 
 import pytest
 from conftest import shared_dir
@@ -11,7 +12,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from doorlog import DoorlogError, InconsistentEvidenceError, Program
-from doorlog.lfi import learn, parse_examples
+from doorlog.lfi import Example, learn, parse_examples
+from doorlog.parser import parse_term
 
 COINS = """\
 t(_)::heads(C) :- coin(C).
@@ -80,6 +82,22 @@ def test_hidden_cause_converges_to_a_stationary_point():
     assert p * q + (1 - p) * 0.1 == pytest.approx(0.6, abs=1e-6)
     assert result.log_likelihood == pytest.approx(6 * math.log(0.6) + 4 * math.log(0.4),
                                                   abs=1e-6)
+
+
+def test_an_example_of_weight_k_counts_as_k_identical_examples():
+    model = """
+        t(0.3)::cause.
+        t(0.6)::effect :- cause.
+        0.1::effect :- \\+ cause.
+    """
+    effect, quiet = (Example(((parse_term("effect"), value),), name) for value, name
+                     in ((True, "e"), (False, "q")))
+    weighted = learn(Program.from_string(model), [replace(effect, weight=6.0),
+                                                  replace(quiet, weight=4.0)])
+    copied = learn(Program.from_string(model), [effect] * 6 + [quiet] * 4)
+    assert weighted.iterations == copied.iterations
+    assert weighted.log_likelihoods == copied.log_likelihoods
+    assert weighted.weights == copied.weights
 
 
 def test_parameter_without_support_keeps_its_value_and_is_reported():

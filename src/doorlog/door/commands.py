@@ -42,9 +42,8 @@ def register(cli) -> None:
     predict.add_argument("model", help="learnt door model (doorlog learn ... -o FILE), or a "
                          "theory (door, door_paper, or a file with t(_) parameters), learnt "
                          "on the shipped doors and cached")
-    predict.add_argument("--door", nargs=4, type=float, metavar=("XMIN", "YMIN", "XMAX", "YMAX"))
-    predict.add_argument("--handle", nargs=4, type=float,
-                         metavar=("XMIN", "YMIN", "XMAX", "YMAX"))
+    predict.add_argument("--door", nargs=4, metavar=("XMIN", "YMIN", "XMAX", "YMAX"))
+    predict.add_argument("--handle", nargs=4, metavar=("XMIN", "YMIN", "XMAX", "YMAX"))
     predict.add_argument("--csv", help="doors CSV (columns of data/doors.csv; with labels, "
                          "the accuracy and confusion matrices are reported too)")
     predict.add_argument("--json", action="store_true", help="print JSON")
