@@ -336,8 +336,8 @@ def test_unreadable_files_are_data_errors(tmp_path):
 
 
 def test_the_experiment_defaults_to_the_doors_shipped_in_the_package() -> None:
-    from doorlog.door.commands import default_data
+    from doorlog.door.data import shipped_doors
 
-    shipped = default_data()
+    shipped = shipped_doors()
     assert shipped.is_file() and "doorlog" in shipped.parts
     assert shipped.read_bytes() == DOORS_CSV.read_bytes()

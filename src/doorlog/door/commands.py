@@ -24,14 +24,6 @@ if TYPE_CHECKING:
     from doorlog.door.model import DoorAnswers, DoorModel
 
 
-def default_data() -> pathlib.Path:
-    """The 60 doors shipped inside the package (``data/doors.csv`` of the checkout
-    links to them), so an installed doorlog runs its experiment from any folder."""
-    from importlib import resources
-
-    return pathlib.Path(str(resources.files("doorlog") / "data" / "doors.csv"))
-
-
 def register(cli) -> None:
     """Add the door commands to ``doorlog`` (``cli`` is a ``doorlog.cli.CommandLine``)."""
     learn = cli.add_learn_format(".csv", learn_csv_command, "a doors CSV (columns of "
@@ -146,6 +138,7 @@ def load_model(name: str, thresholds: Thresholds | None) -> DoorModel:
     parameters), learnt on the shipped doors -- once: the learnt model is cached
     (see :func:`doorlog.door.cache.learnt_theory`)."""
     from doorlog.door.cache import learnt_theory
+    from doorlog.door.data import shipped_doors
     from doorlog.door.model import DoorModel, TheoryNotFound, is_theory_file, theory_path
 
     path = pathlib.Path(name)
@@ -156,7 +149,7 @@ def load_model(name: str, thresholds: Thresholds | None) -> DoorModel:
     except TheoryNotFound:
         raise TheoryNotFound(f"no model or theory file {name} (shipped theories: door, "
                              "door_paper)") from None
-    return learnt_theory(theory, default_data(), thresholds)
+    return learnt_theory(theory, shipped_doors(), thresholds)
 
 
 def _csv_lines(answers: DoorAnswers) -> str:

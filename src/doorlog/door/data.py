@@ -21,6 +21,7 @@ import csv
 import pathlib
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from importlib import resources
 from operator import itemgetter
 
 import numpy as np
@@ -43,8 +44,8 @@ from doorlog.door.rows import (
 __all__ = ["ACTIONS", "ACTION_POINTS", "BOX_COLUMNS", "LABEL_COLUMNS", "MIN_HANDLE_INSIDE",
            "MIN_SIDE", "BadBox", "BadCoordinate", "BadRow", "Box", "DataError", "Door",
            "DoorTable", "EmptyBox", "HandleOutsideDoor", "MissingColumn", "UnknownLabel",
-           "doors_from_rows", "load_doors", "read_table", "table_from_columns",
-           "table_from_rows"]
+           "doors_from_rows", "load_doors", "read_table", "shipped_doors",
+           "table_from_columns", "table_from_rows"]
 
 ACTIONS: tuple[str, ...] = ("in", "out", "left", "right", "up", "down", "turnc", "turncc")
 """The paper's eight opening actions (ProbLog atoms, in the paper's order)."""
@@ -208,6 +209,12 @@ class _Renumbered(RowNames):
 
 
 # --- reading ------------------------------------------------------------------------
+
+def shipped_doors() -> pathlib.Path:
+    """The 60 doors shipped inside the package (``data/doors.csv`` of the checkout
+    links to them), so an installed doorlog finds them from any folder."""
+    return pathlib.Path(str(resources.files("doorlog") / "data" / "doors.csv"))
+
 
 def load_doors(path: str | pathlib.Path, *, require_labels: bool = True,
                min_inside: float = MIN_HANDLE_INSIDE) -> list[Door]:
@@ -389,11 +396,8 @@ class TableChecks:
         """The column as floats; NaN where a cell is missing or bad (and recorded)."""
         if cells is None:
             cells = [ABSENT] * self.n
-        try:
-            if bool in set(map(type, cells)):
-                raise TypeError
-            values = np.fromiter(map(float, cells), dtype=float, count=len(cells))
-        except (TypeError, ValueError):
+        values = _floats(cells)
+        if values is None:
             values = np.full(self.n, np.nan)
             problems = {}
             for i, cell in enumerate(cells):
@@ -505,6 +509,17 @@ def _text(cell: object) -> str:
     if type(cell) is str:
         return cell.strip()
     return "" if _is_blank(cell) else str(cell).strip()
+
+
+def _floats(cells: Sequence[object]) -> np.ndarray | None:
+    """The cells as floats in one pass, or None if one is not a number (or is a
+    bool, which float() would take as 0 or 1): then each cell is looked at."""
+    if bool in set(map(type, cells)):
+        return None
+    try:
+        return np.fromiter(map(float, cells), dtype=float, count=len(cells))
+    except (TypeError, ValueError):
+        return None
 
 
 def _coordinate(cell: object) -> tuple[float, tuple[type[DataError], str] | None]:

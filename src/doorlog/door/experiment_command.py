@@ -41,8 +41,8 @@ def add_experiment_command(experiment: argparse.ArgumentParser) -> None:
 
 
 def experiment_command(args: argparse.Namespace) -> int:
-    from doorlog.door.commands import default_data, thresholds_option
-    from doorlog.door.data import load_doors
+    from doorlog.door.commands import thresholds_option
+    from doorlog.door.data import load_doors, shipped_doors
     from doorlog.door.experiment import METHODS, run_experiment
     from doorlog.door.report import check_plot_path, format_report, write_plot
     from doorlog.door.splits import ExperimentError, fold_splits, random_splits
@@ -55,7 +55,7 @@ def experiment_command(args: argparse.Namespace) -> int:
         raise ExperimentError("--train-size is for random splits; K-fold cross-validation "
                               "trains on the other K - 1 folds")
     thresholds = thresholds_option(args)
-    doors = load_doors(args.data or default_data())
+    doors = load_doors(args.data or shipped_doors())
     splits = (fold_splits(doors, args.folds, args.seed) if args.folds is not None else
               random_splits(doors, args.repeats, args.train_size, args.seed))
     progress = Progress("experiment", total=len(METHODS) * len(splits), unit="fit",

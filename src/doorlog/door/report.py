@@ -70,8 +70,9 @@ def format_notes(result: ExperimentResult) -> str:
              "resampled t interval (Nadeau",
              "and Bengio; the splits share doors, so the textbook interval is too narrow), "
              "clipped to 0-100 %.",
-             f"Paper: {paper.SOURCE};",
-             "other doors than ours, its relational row shown beside both theories.",
+             "Paper: the published percentage (avg. success) of Moldovan, Antanas and Hoffmann's "
+             "Tables 2 and 3,",
+             "on other doors than ours; its relational row is shown beside both theories.",
              f"p: {PAIRED_TEST}, two-sided:"]
     for c in result.comparisons():
         p = _p(c.test.p_value)

@@ -30,6 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from doorlog.door.estimator import InvalidParameter
+
 CONFIDENCE = 0.95
 
 PAIRED_TEST = "exact paired permutation test over doors (McNemar's exact test when each " \
@@ -73,7 +75,7 @@ def t_cdf(t: float, df: int) -> float:
     """Student's t distribution function for an integer ``df`` >= 1, in closed form
     (Abramowitz and Stegun 26.7.3 and 26.7.4: finite sums in theta = atan(t/sqrt(df)))."""
     if df < 1:
-        raise ValueError(f"degrees of freedom must be at least 1, got {df}")
+        raise InvalidParameter(f"degrees of freedom must be at least 1, got {df}")
     theta = math.atan2(t, math.sqrt(df))
     s, c = math.sin(theta), math.cos(theta)
     if df % 2:
@@ -94,7 +96,7 @@ def t_cdf(t: float, df: int) -> float:
 def t_quantile(p: float, df: int) -> float:
     """The ``p`` quantile of Student's t (bisection on :func:`t_cdf`, to 1e-12)."""
     if not 0 < p < 1:
-        raise ValueError(f"p must be in (0, 1), got {p}")
+        raise InvalidParameter(f"p must be in (0, 1), got {p}")
     low, high = -1.0, 1.0
     while t_cdf(low, df) > p:
         low *= 2
