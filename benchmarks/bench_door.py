@@ -139,12 +139,12 @@ def compare_weights(result: Result, folder: Path) -> None:
             f"ProbLog {t:.6g}, start {s:.6g}")
 
 
-def repeated(cmd: list[str], args: argparse.Namespace) -> Run:
+def repeated(cmd: list[str], args: argparse.Namespace, env: dict[str, str] = ENV) -> Run:
     """A doorlog command in ``--repeat`` fresh processes (no warm caches): median seconds,
     max peak MB, the range in ``message``; the first failed run instead, if any."""
     runs = []
     for _ in range(args.repeat):
-        run, _ = measure(cmd, ENV, args.timeout)
+        run, _ = measure(cmd, env, args.timeout)
         if run.status != "ok":
             return run
         runs.append(run)

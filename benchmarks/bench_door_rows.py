@@ -14,7 +14,7 @@ processes,
     doorlog predict model.pl --csv ROWS.csv          (the CSV of predictions to a file)
 
 and reports the median wall time and the peak resident memory (GNU
-``/usr/bin/time``, as ``bench_inference.measure``).
+``/usr/bin/time``, through ``bench_door.repeated``).
 
     python3 benchmarks/bench_door_rows.py                       # 100,000 rows, 3 runs
     python3 benchmarks/bench_door_rows.py --rows 10000 --src /path/to/other/checkout/src
@@ -25,14 +25,13 @@ from __future__ import annotations
 import argparse
 import csv
 import random
-import statistics
 import sys
 import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT / "benchmarks")]
-from bench_inference import Run, measure  # noqa: E402
+from bench_door import repeated  # noqa: E402
 
 DATA = ROOT / "data" / "doors.csv"
 BOX = ("door_xmin", "door_ymin", "door_xmax", "door_ymax",
@@ -67,19 +66,6 @@ def write_rows(path: Path, rows: int, seed: int) -> None:
             out.writerow(row if inside(row) >= 0.81 else dict(base, id=f"r{number}"))
 
 
-def repeated(cmd: list[str], env: dict[str, str], args: argparse.Namespace) -> Run:
-    """Median seconds and max peak MB of ``--repeat`` fresh runs (the first failure, if any)."""
-    runs = []
-    for _ in range(args.repeat):
-        run, _ = measure(cmd, env, args.timeout)
-        if run.status != "ok":
-            return run
-        runs.append(run)
-    seconds = [r.seconds for r in runs]
-    return Run("ok", statistics.median(seconds), max(r.peak_mb for r in runs),
-               message=f"{min(seconds):.1f}-{max(seconds):.1f}")
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rows", type=int, default=100_000)
@@ -95,9 +81,9 @@ def main(argv: list[str] | None = None) -> int:
         rows, model = Path(tmp) / "rows.csv", Path(tmp) / "model.pl"
         write_rows(rows, args.rows, args.seed)
         learn = repeated([python, "-m", "doorlog.cli", "learn", "door", str(rows), "-o",
-                          str(model)], env, args)
+                          str(model)], args, env)
         predict = (repeated([python, "-m", "doorlog.cli", "predict", str(model), "--csv",
-                             str(rows)], env, args) if learn.status == "ok" else learn)
+                             str(rows)], args, env) if learn.status == "ok" else learn)
     print(f"| {args.rows:,} rows | median s of {args.repeat} | range s | peak MB |")
     print("|---|---|---|---|")
     for name, run in (("doorlog learn door ROWS.csv", learn),

@@ -215,3 +215,16 @@ def test_a_data_set_of_forty_doors_is_split_in_halves():
     result = run_experiment(DOORS[:40], splits, methods=QUICK)
     assert "3 random splits, 20 training / 20 test doors" in format_report(result)
     assert random_splits(DOORS[:40], 2, train_size=25)[0].test.__len__() == 15
+
+
+def test_the_plot_has_no_empty_panel_and_shows_expected_counts_with_decimals(result, tmp_path):
+    pytest.importorskip("matplotlib")
+    from doorlog.door.report import write_plot
+
+    write_plot(result, tmp_path / "plot.svg")
+    svg = (tmp_path / "plot.svg").read_text()
+    # two bar charts and a confusion matrix per method and task: 2 + 2 x 5 panels, each used
+    assert svg.count('<g id="axes_') == 2 + 2 * len(result.methods)
+    assert svg.count('<g id="patch_') > 2 + 2 * len(result.methods)
+    random_center = result.method("random").point.confusion[-1, -1]
+    assert random_center != round(random_center) and f"{random_center:.1f}" in svg

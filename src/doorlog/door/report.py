@@ -259,10 +259,10 @@ def _bars(axis, result: ExperimentResult, task: str) -> None:
     methods = result.methods
     values = [m.task(task).percentage for m in methods]
     intervals = [result.interval(m, task) for m in methods]
-    low = [v - (i.low if i.low is not None else v) for v, i in zip(values, intervals,
-                                                                  strict=True)]
-    high = [(i.high if i.high is not None else v) - v for v, i in zip(values, intervals,
-                                                                     strict=True)]
+    low = [v - (max(0.0, i.low) if i.low is not None else v)
+           for v, i in zip(values, intervals, strict=True)]
+    high = [(min(100.0, i.high) if i.high is not None else v) - v
+            for v, i in zip(values, intervals, strict=True)]
     axis.bar(range(len(methods)), values, color="tab:blue", yerr=[low, high], capsize=4,
              label="ours (bars: 95 % CI across splits)")
     figures = [paper.paper_figure(task, m.name) for m in methods]
