@@ -39,9 +39,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT / "benchmarks"), str(ROOT / "src")]
 from bench_inference import DEFAULT_PROBLOG, Run, measure, parse_problog  # noqa: E402
 
+from doorlog.door.counting import TIE_TOLERANCE  # noqa: E402
 from doorlog.door.data import ACTION_POINTS, ACTIONS, load_doors  # noqa: E402
 from doorlog.door.features import evidence_atoms  # noqa: E402
-from doorlog.door.model import TIE_TOLERANCE, DoorModel, theory_path  # noqa: E402
+from doorlog.door.model import DoorModel, theory_path  # noqa: E402
 from doorlog.door.splits import random_splits  # noqa: E402
 from doorlog.errors import DoorlogError  # noqa: E402
 from doorlog.grounding.arithmetic import evaluate  # noqa: E402

@@ -130,19 +130,20 @@ def test_predict_proba_columns_follow_classes_and_fit_log_loss(fitted):
 def test_marginal_point_probabilities_sum_the_action_out(fitted):
     """P(point | f) = sum over actions a of P(a | f) P(point | f, a), each term
     asked of the model's own circuit with the action observed."""
+    from doorlog.door.counting import evidence
     from doorlog.door.features import feature_codes
-    from doorlog.door.model import ACTION_ATOMS, _evidence
+    from doorlog.door.model import ACTION_ATOMS
 
     door = X[45:46]
     _, marginal = fitted.predict_proba(door)
     actions, given = fitted.predict_proba(door, point="given_action")
     batch = fitted._predictor()
-    evidence = _evidence(feature_codes(door, fitted.thresholds_)[0])
+    observed = evidence(feature_codes(door, fitted.thresholds_)[0])
     total = np.zeros(len(ACTION_POINTS))
     for i, atom in enumerate(ACTION_ATOMS):
         p_action = fitted.answer(door).action_proba[0, i]
         if p_action > 0:
-            row = evidence | {a: a == atom for a in ACTION_ATOMS}
+            row = observed | {a: a == atom for a in ACTION_ATOMS}
             total += p_action * batch.probabilities([row])[0, len(ACTIONS):]
     order = sorted(range(len(ACTION_POINTS)), key=ACTION_POINTS.__getitem__)
     assert marginal[0] == pytest.approx(total[order])

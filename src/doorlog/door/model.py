@@ -13,8 +13,9 @@ from exact inference, all doors in one batched pass
 
 Doors are counted, not looped over: the model sees a door only through its
 five discrete features (and, in training, its two labels), so ``fit`` and
-``predict`` work on the distinct combinations -- at most 405 feature rows --
-with their counts, and 100,000 doors cost little more than reading them.
+``predict`` work on the distinct combinations with their counts
+(:mod:`doorlog.door.counting`), and 100,000 doors cost little more than
+reading them.
 The circuits do not depend on the doors or the learnt values, so a process
 grounds and compiles each theory's once and every fit only reweights them.
 
@@ -28,7 +29,7 @@ import copy
 import json
 import numbers
 import pathlib
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, replace
 from importlib import resources
 
@@ -36,6 +37,12 @@ import numpy as np
 
 from doorlog.batch import BatchQuery
 from doorlog.door.answers import Answers, DoorAnswers, FitSummary, Prediction
+from doorlog.door.counting import (
+    distinct_rows,
+    evidence,
+    first_best,
+    label_codes,
+)
 from doorlog.door.data import ACTION_POINTS, ACTIONS
 from doorlog.door.estimator import Estimator, InvalidParameter, not_fitted
 from doorlog.door.features import (
@@ -59,9 +66,6 @@ from doorlog.lfi import Example, learn
 from doorlog.lfi.parameters import Parameter, find_parameters, learnt_text
 from doorlog.parser import parse_term
 from doorlog.program import Program
-
-TIE_TOLERANCE = 1e-12
-"""Probabilities closer than this are a tie (the earlier class wins)."""
 
 THEORIES: tuple[str, ...] = ("door", "door_paper")
 """The theories shipped with the package, by name (``door`` is the default)."""
@@ -178,9 +182,9 @@ class DoorModel(Estimator):
         if not len(table):
             raise DoorModelError("No training doors to learn from")
         codes = np.column_stack([feature_codes(table.boxes, thresholds),
-                                 _label_codes(table.actions, ACTIONS),
-                                 _label_codes(table.points, ACTION_POINTS)])
-        first, inverse, counts = _distinct(codes)
+                                 label_codes(table.actions, ACTIONS),
+                                 label_codes(table.points, ACTION_POINTS)])
+        first, inverse, counts = distinct_rows(codes)
         source = path.read_text(encoding="utf-8")
         theory = _theory(path, source, self.seed, self.knowledge)
 
@@ -188,7 +192,7 @@ class DoorModel(Estimator):
             return table.names.where(int(first[k])) + (
                 f" (and {counts[k] - 1} doors like it)" if counts[k] > 1 else "")
 
-        examples = [_evidence(codes[i]) for i in first]
+        examples = [evidence(codes[i]) for i in first]
         examples, dropped = repair_training(theory.counts.batch, examples, describe)
         atoms = {text: parse_term(text) for text in FEATURE_ATOMS + ACTION_ATOMS + POINT_ATOMS}
         result = learn(theory.program, [
@@ -257,8 +261,8 @@ class DoorModel(Estimator):
                                  "parameters")
         table, _ = as_table(X, require_labels=False)
         codes = feature_codes(table.boxes, self.thresholds_)
-        first, inverse, _ = _distinct(codes)
-        flags = self._learnt.impossible([_evidence(codes[i]) for i in first])
+        first, inverse, _ = distinct_rows(codes)
+        flags = self._learnt.impossible([evidence(codes[i]) for i in first])
         return [flags[k] for k in inverse]
 
     # --- a learnt model ----------------------------------------------------------
@@ -311,18 +315,18 @@ class DoorModel(Estimator):
         batch = self._predictor()
         table, _ = as_table(X, require_labels=False)
         codes = feature_codes(table.boxes, self.thresholds_)
-        first, inverse, _ = _distinct(codes)
-        evidence, dropped, answers = make_possible(
-            batch, [_evidence(codes[i]) for i in first],
+        first, inverse, _ = distinct_rows(codes)
+        rows, dropped, answers = make_possible(
+            batch, [evidence(codes[i]) for i in first],
             lambda k: table.names.where(int(first[k])))
         actions = answers[:, :len(ACTIONS)]
-        best = _argmax(actions)
+        best = first_best(actions)
         given = [row | {a: i == b for i, a in enumerate(ACTION_ATOMS)}
-                 for row, b in zip(evidence, best, strict=True)]
+                 for row, b in zip(rows, best, strict=True)]
         points = (batch.probabilities(given)[:, len(ACTIONS):] if given
                   else np.zeros((0, len(ACTION_POINTS))))
         return DoorAnswers(table.ids, inverse, Answers(
-            best, actions, _argmax(points), points, answers[:, len(ACTIONS):], dropped))
+            best, actions, first_best(points), points, answers[:, len(ACTIONS):], dropped))
 
     def predict_doors(self, X) -> list[Prediction]:
         """:meth:`answer`, as one :class:`Prediction` per door."""
@@ -366,48 +370,7 @@ class DoorModel(Estimator):
         return float(np.mean(list(self.score_tasks(X, y).values())))
 
 
-# --- distinct rows --------------------------------------------------------------------
-
-def _distinct(codes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(first row of each distinct row, each row's distinct row, counts), the
-    distinct rows in order of first appearance (so EM meets the examples in the
-    order of the doors)."""
-    if not len(codes):
-        return np.zeros(0, dtype=int), np.zeros(0, dtype=int), np.zeros(0, dtype=int)
-    key = np.zeros(len(codes), dtype=np.int64)
-    for column in codes.T:
-        key = key * (int(column.max()) + 1) + column
-    _, first, inverse, counts = np.unique(key, return_index=True, return_inverse=True,
-                                          return_counts=True)
-    order = np.argsort(first, kind="stable")
-    rank = np.empty_like(order)
-    rank[order] = np.arange(len(order))
-    return first[order], rank[inverse.reshape(-1)], counts[order]
-
-
-def _label_codes(labels: Sequence[str | None], classes: tuple[str, ...]) -> np.ndarray:
-    index = {c: i for i, c in enumerate(classes)}
-    return np.array([index[label] for label in labels], dtype=np.int64)
-
-
-def _evidence(codes: np.ndarray) -> dict[str, bool]:
-    """One-hot evidence of a row of feature codes (then, if present, label codes)."""
-    vocabulary = [*FEATURE_VALUES.values(), ACTIONS, ACTION_POINTS]
-    names = [*FEATURES, "action", "action_point"]
-    return {f"{name}({value})": k == code
-            for name, values, code in zip(names, vocabulary, codes, strict=False)
-            for k, value in enumerate(values)}
-
-
 # --- small helpers ---------------------------------------------------------------
-
-def _argmax(values: np.ndarray) -> np.ndarray:
-    """Each row's largest value's column; the first of a tie (within TIE_TOLERANCE)."""
-    if not len(values):
-        return np.zeros(0, dtype=int)
-    top = values.max(axis=1, keepdims=True)
-    return np.argmax(values >= top - TIE_TOLERANCE, axis=1)
-
 
 def _sorted_order(classes: tuple[str, ...]) -> list[int]:
     """Column order that puts ``classes`` in ``classes_``'s (sorted) order."""
