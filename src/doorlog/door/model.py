@@ -29,7 +29,7 @@ import copy
 import json
 import numbers
 import pathlib
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from importlib import resources
 
@@ -192,14 +192,12 @@ class DoorModel(Estimator):
             return table.names.where(int(first[k])) + (
                 f" (and {counts[k] - 1} doors like it)" if counts[k] > 1 else "")
 
-        examples = [evidence(codes[i]) for i in first]
-        examples, dropped = repair_training(theory.counts.batch, examples, describe)
-        atoms = {text: parse_term(text) for text in FEATURE_ATOMS + ACTION_ATOMS + POINT_ATOMS}
-        result = learn(theory.program, [
-            Example(tuple((atoms[a], v) for a, v in row.items()), describe(k), float(counts[k]))
-            for k, row in enumerate(examples)],
-            max_iter=self.max_iter, min_improvement=self.min_improvement, seed=self.seed,
-            knowledge=self.knowledge, prefer=theory.counts.batch.circuit.order)
+        examples, dropped = repair_training(theory.counts.batch,
+                                            [evidence(codes[i]) for i in first], describe)
+        result = learn(theory.program, _weighted_examples(examples, counts, describe),
+                       max_iter=self.max_iter, min_improvement=self.min_improvement,
+                       seed=self.seed, knowledge=self.knowledge,
+                       prefer=theory.counts.batch.circuit.order)
         _, disjunctions = find_parameters(theory.program.db, self.seed)
         self._learnt = theory.counts.with_parameters(
             [replace(p, value=0.0 if p.value < NOISE else p.value) for p in result.parameters])
@@ -209,15 +207,13 @@ class DoorModel(Estimator):
         header = (f"% Learnt by doorlog from {len(table)} doors ({result.iterations} EM "
                   f"iterations), Laplace-smoothed with pseudo-count {self.pseudo_count:g}.\n"
                   f"{THRESHOLDS_TAG}{json.dumps(thresholds.to_dict())}\n")
-        repaired_rows = [k for k, features in enumerate(dropped) if features]
-        repaired = {table.ids[i]: dropped[inverse[i]]
-                    for i in np.flatnonzero(np.isin(inverse, repaired_rows))}
         self._fitted(header + learnt_text(source, smoothed), thresholds,
                      theory.predict.with_parameters(_values(smoothed)), feature_names)
         self.weights_ = {p.name: p.value for p in smoothed}
         self.n_iter_ = result.iterations
         self.summary_ = FitSummary(len(table), result.iterations, result.log_likelihood,
-                                   repaired, result.unsupported, len(first))
+                                   _repaired(table.ids, inverse, dropped), result.unsupported,
+                                   len(first))
         return self
 
     def _checked_parameters(self) -> tuple[pathlib.Path, Thresholds]:
@@ -371,6 +367,21 @@ class DoorModel(Estimator):
 
 
 # --- small helpers ---------------------------------------------------------------
+
+def _weighted_examples(rows: Sequence[Mapping[str, bool]], counts: np.ndarray,
+                       describe) -> list[Example]:
+    """One learning example per distinct door, weighted by how many doors it stands for."""
+    atoms = {text: parse_term(text) for text in FEATURE_ATOMS + ACTION_ATOMS + POINT_ATOMS}
+    return [Example(tuple((atoms[a], v) for a, v in row.items()), describe(k), float(counts[k]))
+            for k, row in enumerate(rows)]
+
+
+def _repaired(ids: list[str], inverse: np.ndarray,
+              dropped: list[tuple[str, ...]]) -> dict[str, tuple[str, ...]]:
+    """Door id -> features left unobserved, for the doors of the repaired rows."""
+    rows = [k for k, features in enumerate(dropped) if features]
+    return {ids[i]: dropped[inverse[i]] for i in np.flatnonzero(np.isin(inverse, rows))}
+
 
 def _sorted_order(classes: tuple[str, ...]) -> list[int]:
     """Column order that puts ``classes`` in ``classes_``'s (sorted) order."""
