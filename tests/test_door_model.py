@@ -1,27 +1,19 @@
 """The door theories' background rules, the remedies for impossible doors, and
-the door subcommands end to end (through a real subprocess)."""
+how the model counts doors (the command line: test_door_cli.py; the
+scikit-learn contract: test_door_estimator.py)."""
 
 from __future__ import annotations
 
-import json
-import os
 import pathlib
-import subprocess
-import sys
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from doorlog.door.data import ACTIONS, Door, load_doors
 from doorlog.door.features import discretise
-from doorlog.door.model import (
-    DoorModel,
-    TheoryNotFound,
-    make_possible,
-    smooth,
-    soft_rule_counts,
-    theory_path,
-)
+from doorlog.door.model import DoorModel, TheoryNotFound, theory_path
+from doorlog.door.remedies import make_possible, smooth, soft_rule_counts
 from doorlog.errors import DoorlogError
 from doorlog.lfi.parameters import find_parameters, learnt_text
 from doorlog.program import Program
@@ -102,8 +94,8 @@ def test_paper_contradicting_training_door_is_learnt_with_features_unobserved():
     assert square_lever.action == "down"
     others = [d for d in DOORS if d.action in ("out", "turncc")][:6]
     model = DoorModel("door_paper").fit([square_lever, *others])
-    assert model.summary.repaired == {square_lever.id: ("aspect_ratio",)}
-    assert model.weights["aspect_ratio(small_height) :- action(down)"] > 0
+    assert model.summary_.repaired == {square_lever.id: ("aspect_ratio",)}
+    assert model.weights_["aspect_ratio(small_height) :- action(down)"] > 0
 
 
 class _NeedsUnobserved:
@@ -140,7 +132,7 @@ def test_make_possible_names_a_row_that_no_unobserving_rescues():
         def probabilities(self, rows):
             return np.full((len(rows), 1), np.nan)
 
-    with pytest.raises(DoorlogError, match="Door row 1 is impossible"):
+    with pytest.raises(DoorlogError, match=r"rows\[0\] is impossible"):
         make_possible(Never(), [{"x_pos(v)": True}])
 
 
@@ -154,17 +146,17 @@ def test_door_never_finds_a_door_impossible(learnt_door):
 
 def test_door_square_lever_stays_a_lever_where_the_data_says_so(learnt_door):
     # "square => knob" is soft: 15 square levers outweigh its imaginary door
-    weights = learnt_door.weights
+    weights = learnt_door.weights_
     assert (weights["aspect_ratio(square) :- kind(lever)"]
             > weights["aspect_ratio(square) :- kind(knob)"])
     lever = first_door(aspect_ratio="square", rel_width="medium", x_pos="left_pos")
-    assert learnt_door.predict([lever]) == [("down", "right")]
+    assert learnt_door.predict([lever]).tolist() == [["down", "right"]]
 
 
 def test_door_soft_rule_decides_where_there_is_no_data():
     # no push door in training: "large => push/pull" alone makes large likelier
     train = [d for d in DOORS if d.action != "in"]
-    weights = DoorModel("door").fit(train).weights
+    weights = DoorModel("door").fit(train).weights_
     assert (weights["rel_width(large) :- kind(push)"]
             > weights["rel_width(small) :- kind(push)"])
     # no slide door in the middle of a door: its direction CPT stays uniform
@@ -174,7 +166,7 @@ def test_door_soft_rule_decides_where_there_is_no_data():
 def test_door_shares_appearance_between_directions(learnt_door):
     left_knob = first_door(aspect_ratio="small_height", rel_width="small", x_pos="left_pos")
     right_knob = first_door(aspect_ratio="small_height", rel_width="small", x_pos="right_pos")
-    assert [a for a, _ in learnt_door.predict([left_knob, right_knob])] == ["turncc", "turnc"]
+    assert learnt_door.predict([left_knob, right_knob])[:, 0].tolist() == ["turncc", "turnc"]
 
 
 # --- smoothing ------------------------------------------------------------------
@@ -221,85 +213,21 @@ def test_estimator_accepts_a_dataframe():
     assert len(model.predict(frame.iloc[30:])) == 30
 
 
-# --- the command line ---------------------------------------------------------------
+# --- doors are counted ------------------------------------------------------------
 
-def doorlog(cwd: pathlib.Path, *args: str) -> subprocess.CompletedProcess[str]:
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT / "src"), env.get("PYTHONPATH"))
-                                        if p)
-    return subprocess.run([sys.executable, "-m", "doorlog.cli", *args], cwd=cwd, env=env,
-                          capture_output=True, text=True, timeout=600)
+def copies(doors: list[Door], times: int) -> list[Door]:
+    return [replace(d, id=f"{d.id}-{k}") for k in range(times) for d in doors]
 
 
-def assert_one_line_error(result: subprocess.CompletedProcess[str], name: str) -> None:
-    assert result.returncode == 1
-    assert result.stderr.startswith(name) and result.stderr.count("\n") == 1
-    assert "Traceback" not in result.stderr
+def test_fit_counts_each_distinct_door_once_and_order_does_not_matter():
+    distinct = {(tuple(discretise(d).values()), d.action, d.action_point) for d in DOORS}
+    model = DoorModel("door").fit(copies(DOORS, 3))
+    assert (model.summary_.doors, model.summary_.distinct) == (180, len(distinct))
+    shuffled = DoorModel("door").fit(copies(list(reversed(DOORS)), 3))
+    assert shuffled.weights_ == pytest.approx(model.weights_, abs=1e-14)
 
 
-@pytest.fixture(scope="module")
-def model_file(tmp_path_factory) -> pathlib.Path:
-    folder = tmp_path_factory.mktemp("cli")
-    result = doorlog(folder, "learn", "door", str(DATA), "-o", "door_model.pl")
-    assert result.returncode == 0, result.stderr
-    return folder / "door_model.pl"
-
-
-def test_cli_learn_from_csv_writes_a_model(model_file):
-    text = model_file.read_text()
-    assert "t(_)" not in text and "% doorlog-thresholds:" in text
-    assert [p.name for p in model_file.parent.iterdir() if p.name.startswith(".")] == []
-
-
-def test_cli_predict_one_door(model_file):
-    door = BY_ID["dd005"]
-    boxes = [str(v) for box in (door.door, door.handle)
-             for v in (box.xmin, box.ymin, box.xmax, box.ymax)]
-    result = doorlog(model_file.parent, "predict", model_file.name, "--door", *boxes[:4],
-                     "--handle", *boxes[4:], "--json")
-    assert result.returncode == 0, result.stderr
-    data = json.loads(result.stdout)
-    assert set(data["action_probabilities"]) == set(ACTIONS)
-    assert len(data["point_probabilities"]) == 5
-    text = doorlog(model_file.parent, "predict", model_file.name, "--door", *boxes[:4],
-                   "--handle", *boxes[4:])
-    assert text.stdout.startswith(f"action: {data['action']}\n")
-    assert f"action point (for {data['action']}): {data['action_point']}" in text.stdout
-
-
-def test_cli_predict_csv(model_file):
-    result = doorlog(model_file.parent, "predict", model_file.name, "--csv", str(DATA))
-    assert result.returncode == 0, result.stderr
-    lines = result.stdout.splitlines()
-    assert lines[0].startswith("id,action,") and len(lines) == 61
-
-
-@pytest.mark.parametrize("args, error", [
-    (["predict", "door_model.pl", "--door", "10", "10", "5", "50", "--handle",
-      "1", "1", "2", "2"], "EmptyBox"),
-    (["predict", "door_model.pl"], "DoorlogError"),
-    (["predict", "missing.pl", "--csv", str(DATA)], "InvalidFileError"),
-    (["experiment", "--data", "missing.csv"], "DataError"),
-    (["experiment", "--splits", "3", "--data", str(ROOT / "tests" / "test_door_model.py")],
-     "MissingColumn"),
-])
-def test_cli_errors_are_one_line(model_file, args, error):
-    assert_one_line_error(doorlog(model_file.parent, *args), error)
-
-
-def test_cli_experiment_writes_json_and_plot(tmp_path):
-    args = ["experiment", "--data", str(DATA), "--splits", "1", "--json", "out.json"]
-    try:
-        import matplotlib  # noqa: F401
-        args += ["--plot", "out.png"]
-    except ImportError:
-        pass
-    result = doorlog(tmp_path, *args)
-    assert result.returncode == 0, result.stderr
-    assert "Table 2. Action recognition" in result.stdout
-    data = json.loads((tmp_path / "out.json").read_text())
-    assert data["methods"]["door"]["action"]["total"] == 30
-    if "--plot" in args:
-        assert (tmp_path / "out.png").read_bytes().startswith(b"\x89PNG")
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
-        ["out.json"] + (["out.png"] if "--plot" in args else []))
+def test_prediction_is_per_door_whatever_the_repeats(learnt_door):
+    once = [p.to_dict() for p in learnt_door.predict_doors(DOORS[:10])]
+    twice = [p.to_dict() for p in learnt_door.predict_doors(copies(DOORS[:10], 2))]
+    assert [p | {"id": p["id"][:-2]} for p in twice] == once * 2

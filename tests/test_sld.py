@@ -7,8 +7,8 @@ import pytest
 from doorlog import GroundingLimitError, GroundingLimits, Program
 from doorlog.grounding.clausedb import ClauseDB
 from doorlog.grounding.sld import Fallback, Solver
-from doorlog.loader import load_text
 from doorlog.grounding.unify import substitute, unify
+from doorlog.loader import load_text
 from doorlog.parser import parse_term
 from doorlog.terms import variables
 
