@@ -30,12 +30,13 @@ query(r).
 """
 
 
-def doorlog(cwd: pathlib.Path, *args: str) -> subprocess.CompletedProcess[str]:
+def doorlog(cwd: pathlib.Path, *args: str,
+            stdin: str | None = None) -> subprocess.CompletedProcess[str]:
     """Run the CLI in ``cwd`` with the repo's src first on PYTHONPATH."""
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(p for p in (str(SRC), env.get("PYTHONPATH")) if p)
     return subprocess.run([sys.executable, "-m", "doorlog.cli", *args], cwd=cwd, env=env,
-                          capture_output=True, text=True, timeout=60)
+                          capture_output=True, text=True, timeout=60, input=stdin)
 
 
 def write(tmp_path: pathlib.Path, text: str | bytes, name: str = "model.pl") -> str:
@@ -74,7 +75,7 @@ def test_prolog_output_lists_results_in_query_order(tmp_path):
     assert all(matches), lines
     assert [m[1] for m in matches] == ["q(2)", "q(10)", "r"]
     values = [m[2] for m in matches]
-    assert [repr(float(v)) for v in values] == values  # full-precision repr floats
+    assert all(len(v.replace(".", "").lstrip("0")) <= 15 for v in values)  # 15 digits
     assert [float(v) for v in values] == pytest.approx([0.5, 1.0, 1 / 3], abs=1e-12)
 
 

@@ -108,10 +108,19 @@ def test_doubled_quote_is_an_error_as_in_problog():
         parse_program("a('it''s').")
 
 
-def test_undefined_escape_is_an_error():
-    err = parse_error(r"a('\q').")
-    assert "escape" in err.base_message
+def test_undefined_escape_is_kept_as_written_as_in_problog():
+    assert parse_term(r"'x\q'").functor == "x\\q"
+
+
+def test_a_character_code_out_of_range_is_an_error_on_one_line():
+    err = parse_error("a('\\x110000\\\n').")
+    assert "out of range" in err.base_message and "\n" not in err.base_message
     assert err.location == Location(1, 3)
+
+
+def test_a_float_out_of_range_is_an_error():
+    err = parse_error("a(1e309).")
+    assert "out of range" in err.base_message and err.location == Location(1, 3)
 
 
 # --- compounds ----------------------------------------------------------------
@@ -183,7 +192,8 @@ def test_negative_literals():
     assert parse_term("3 -10") == Term("-", (Number(3), Number(10)))
     assert parse_term("a - -1") == Term("-", (Term("a"), Number(-1)))
     assert parse_term("a--1") == Term("-", (Term("a"), Number(-1)))
-    assert parse_term("- 1") == Term("-", (Number(1),))
+    assert parse_term("- 1") == Number(-1)  # as ProbLog reads it
+    assert parse_term("-(1)") == Term("-", (Number(1),))
     assert parse_term("f(-1)").args == (Number(-1),)
     assert parse_term("X = -.5").args[1] == Number(-0.5)
     assert parse_term("2 ** -1").args[1] == Number(-1)

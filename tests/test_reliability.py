@@ -110,3 +110,35 @@ def test_solving_a_non_callable_goal_from_the_api() -> None:
         grounder.solve(Number(1))
     with pytest.raises(CallModeError):
         grounder.solve(Var("X"))
+
+
+def test_deep_negation_is_linear() -> None:
+    """\\+ nested 3,000 deep (the fuzzer's B2: 41 s before)."""
+    program = Program.from_string("0.5::a. q :- " + "\\+ " * 3000 + "a. query(q).")
+    assert program.query() == pytest.approx({"q": 0.5})
+
+
+def test_an_unknown_compiler_is_refused_before_any_work() -> None:
+    with pytest.raises(UsageError, match="sdd"):
+        Program.from_string("a. query(a).").query(knowledge="sdd")
+
+
+@pytest.mark.parametrize("directive", [
+    ":- use_module(library(" + "a" * 300 + ")).", ":- consult(" + "b" * 300 + ").",
+    ":- consult('a\\x0\\b').", ":- use_module('a\\x0\\b')."])
+def test_file_names_the_system_cannot_take(directive) -> None:
+    with pytest.raises(DoorlogError) as info:
+        Program.from_string(directive)
+    assert "\x00" not in str(info.value) and len(str(info.value)) < 400
+
+
+def test_an_unknown_library_lists_the_libraries() -> None:
+    with pytest.raises(DoorlogError, match="the libraries are .*lists"):
+        Program.from_string(":- use_module(library(nosuch)).")
+
+
+def test_a_parse_error_is_one_line(tmp_path) -> None:
+    result = doorlog(tmp_path, "query", write(tmp_path, "a('x\\x110000\\\ny')."))
+    assert result.returncode == 1 and result.stderr.count("\n") <= 3
+    assert result.stderr.splitlines()[0].startswith("ParseError: ")
+    assert "out of range" in result.stderr.splitlines()[0]

@@ -11,9 +11,11 @@ import json
 import pathlib
 import sys
 from collections.abc import Sequence
+from contextlib import contextmanager
 
-from doorlog.errors import DoorlogError
-from doorlog.files import write_atomically
+from doorlog.errors import DoorlogError, TimeLimitError
+from doorlog.files import check_writable, write_atomically
+from doorlog.grounding.tables import GroundingLimits
 from doorlog.kc.circuit import compilers
 from doorlog.program import Program
 from doorlog.progress import Progress
@@ -48,15 +50,61 @@ def prolog_float(value: float) -> str:
 
 
 def _query(args: argparse.Namespace) -> int:
-    results = Program.from_file(args.file).query(knowledge=args.knowledge)
-    if args.format == "json":
-        output = json.dumps(dict(sorted(results.items())), indent=1) + "\n"
-    elif args.format == "prolog":
-        output = format_prolog(results)
+    """ProbLog's default task: each file on its own (``Results for FILE:`` when
+    there are several), or all of them as one program with ``--combine``."""
+    if args.output:
+        check_writable(args.output)
+    limits = GroundingLimits(**{name: value for name in LIMITS
+                                if (value := getattr(args, name)) is not None})
+    groups = [args.files] if args.combine else [[file] for file in args.files]
+    if len(groups) == 1:  # errors go to main, which reports them
+        output = _results(groups[0], args, limits)
+    else:  # as ProbLog: every file is answered, a failed one reported on stderr
+        output, status = "", 0
+        for files in groups:
+            try:
+                part = f"Results for {files[0]}:\n" + _results(files, args, limits)
+            except DoorlogError as error:
+                status = report(error)
+                continue
+            if not args.output:
+                sys.stdout.write(part)
+            output += part
+        if not args.output:
+            return status
+    if args.output:
+        write_atomically(args.output, output)
     else:
-        output = format_results(results)
-    sys.stdout.write(output)
-    return 0
+        sys.stdout.write(output)
+    return 0 if len(groups) == 1 else status
+
+
+def _results(files: list[str], args: argparse.Namespace, limits: GroundingLimits) -> str:
+    program = load_programs(files)
+    if ("query", 1) not in program.db:
+        print(f"Warning: {', '.join(files)} has no query/1: nothing to compute",
+              file=sys.stderr)
+    return _formatted(program.query(knowledge=args.knowledge, limits=limits), args.format)
+
+
+def load_programs(files: Sequence[str]) -> Program:
+    """The files (``-``: standard input) as one program, in order."""
+    texts = [(sys.stdin.read(), "<stdin>") if file == "-" else file for file in files]
+    if len(texts) == 1 and isinstance(texts[0], str):
+        return Program.from_file(texts[0])
+    return Program.from_sources(texts)
+
+
+def _formatted(results: dict[str, float], form: str) -> str:
+    if form == "json":
+        return json.dumps(dict(sorted(results.items())), indent=1) + "\n"
+    if form == "prolog":
+        return format_prolog(results)
+    return format_results(results)
+
+
+LIMITS = ("max_depth", "max_passes", "max_answers")
+"""The grounding limits ``doorlog query`` can raise (see ``GroundingLimits``)."""
 
 
 def _learn(args: argparse.Namespace) -> int:
@@ -110,6 +158,37 @@ ENGINE_ONLY = ("query",)
 """Commands that applications cannot extend: run without loading any."""
 
 
+def positive_int(text: str) -> int:
+    """An argparse type: a whole number of at least 1."""
+    value = non_negative_int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be 1 or more, not {value}")
+    return value
+
+
+def positive_float(text: str) -> float:
+    """An argparse type: a finite number above 0."""
+    value = non_negative_float(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be above 0, not {text}")
+    return value
+
+
+class _Version(argparse.Action):
+    """``--version``, read from the installed package only when asked for (reading
+    package metadata costs start-up time every command would pay)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            text = version("doorlog")
+        except PackageNotFoundError:
+            text = "(not installed)"
+        print(f"doorlog {text}")
+        parser.exit()
+
+
 def non_negative_int(text: str) -> int:
     """An argparse type: a whole number of at least 0."""
     try:
@@ -154,12 +233,24 @@ class CommandLine:
 def _parser(with_applications: bool = True) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="doorlog", description="Probabilistic logic programming (ProbLog syntax).")
+    parser.add_argument("--version", action=_Version, nargs=0, help="show the version")
     commands = parser.add_subparsers(dest="command", required=True)
-    query = commands.add_parser("query", help="probabilities of a program's queries")
-    query.add_argument("file", help="ProbLog program (.pl)")
+    query = commands.add_parser("query", help="probabilities of a program's queries "
+                                "(also: doorlog FILE.pl)")
+    query.add_argument("files", nargs="+", metavar="FILE",
+                       help="ProbLog program(s) (.pl); - for standard input")
+    query.add_argument("--combine", action="store_true",
+                       help="read all the files as one program (as problog --combine)")
     query.add_argument("--format", choices=("text", "json", "prolog"), default="text")
     query.add_argument("--knowledge", "-k", choices=compilers(), default="bdd",
                        help="knowledge compiler (default: bdd)")
+    query.add_argument("-o", "--output", help="write the results here instead of stdout")
+    query.add_argument("--timeout", type=positive_float, metavar="SECONDS",
+                       help="stop with TimeoutError after this long (as problog --timeout)")
+    for name in LIMITS:
+        query.add_argument(f"--{name.replace('_', '-')}", type=positive_int, metavar="N",
+                           help=f"grounding limit (default "
+                           f"{getattr(GroundingLimits(), name):,})")
     query.set_defaults(run=_query)
     learn = commands.add_parser("learn", help="learn t(...) parameters from examples (EM)")
     learn.add_argument("model", help="ProbLog program with t(...) parameters")
@@ -199,15 +290,17 @@ def _add_applications(commands: argparse._SubParsersAction,
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
-    command = next((a for a in argv if not a.startswith("-")), None)
-    args = _parser(with_applications=command not in ENGINE_ONLY).parse_args(argv)
+    command = next((a for a in argv if a == "-" or not a.startswith("-")), None)
+    if command is not None and (command == "-" or command.endswith(".pl")):
+        argv.insert(0, "query")  # doorlog FILE.pl, as problog FILE.pl
+        command = "query"
+    args = _parse(_parser(with_applications=command not in ENGINE_ONLY), argv)
+    timeout = getattr(args, "timeout", None)
     try:
-        return args.run(args)
+        with _time_limit(timeout):
+            return args.run(args)
     except DoorlogError as error:
-        print(f"{type(error).__name__}: {error}", file=sys.stderr)
-        if getattr(error, "caret", None) and error.caret():
-            print(error.caret(), file=sys.stderr)
-        return 1
+        return report(error)
     except KeyboardInterrupt:
         print("Interrupted", file=sys.stderr)
         return 130
@@ -215,6 +308,44 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("InternalError: recursion too deep (please report this program)",
               file=sys.stderr)
         return 2
+
+
+def report(error: DoorlogError) -> int:
+    """Print an error as ProbLog does, ``ClassName: message at L:C.`` (and a caret): 1."""
+    print(f"{type(error).__name__}: {error}", file=sys.stderr)
+    if getattr(error, "caret", None) and error.caret():
+        print(error.caret(), file=sys.stderr)
+    return 1
+
+
+def _parse(parser: argparse.ArgumentParser, argv: list[str]) -> argparse.Namespace:
+    """Parse ``argv``; an unknown option is answered with its subcommand's usage."""
+    args, unknown = parser.parse_known_args(argv)
+    if unknown:
+        commands = next(a for a in parser._actions
+                        if isinstance(a, argparse._SubParsersAction))
+        commands.choices[args.command].error(f"unrecognized arguments: {' '.join(unknown)}")
+    return args
+
+
+@contextmanager
+def _time_limit(seconds: float | None):
+    """Raise ``TimeLimitError`` in whatever runs if it takes longer than ``seconds``."""
+    if not seconds:
+        yield
+        return
+    import signal
+
+    def expire(signum, frame):
+        raise TimeLimitError(f"Timeout exceeded ({seconds:g} s)")
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
 
 
 if __name__ == "__main__":

@@ -111,5 +111,9 @@ class InvalidValue(DoorlogError):
     """A probability outside [0, 1], or an annotated disjunction summing over 1."""
 
 
+class TimeLimitError(DoorlogError, TimeoutError):
+    """The run took longer than its ``--timeout``."""
+
+
 class InconsistentEvidenceError(DoorlogError):
     """The evidence has probability zero."""

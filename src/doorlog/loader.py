@@ -12,7 +12,7 @@ from pathlib import Path
 from doorlog.errors import DoorlogError, InvalidFileError, Location
 from doorlog.grounding.clausedb import ClauseDB, add_clause
 from doorlog.parser import parse_program
-from doorlog.terms import TRUE, Term, Term_, list_items
+from doorlog.terms import NIL, TRUE, Number, Term, Term_, format_brief, list_items
 
 LIBRARY = Path(__file__).resolve().parent / "library"
 NECKS = (":-", "<-")
@@ -52,24 +52,66 @@ def load_clauses(db: ClauseDB, clauses: list[Term_], folder: Path | None) -> Non
 
 
 def _directive(db: ClauseDB, goal: Term_, folder: Path | None, location) -> None:
-    if type(goal) is Term and goal.functor == "use_module" and goal.arity == 1:
-        _use_module(db, goal.args[0], folder, location)
-    elif type(goal) is Term and goal.functor == "consult" and goal.arity == 1:
-        for target in list_items(goal.args[0])[0] or [goal.args[0]]:
-            load_file(db, _resolve(target, folder, location), location, main=False)
-    elif type(goal) is Term and goal.functor == "." and goal.arity == 2:
-        for target in list_items(goal)[0]:
-            load_file(db, _resolve(target, folder, location), location, main=False)
-    else:
-        raise DoorlogError(f"Unsupported directive :- {goal}", location)
+    run = DIRECTIVES.get((goal.functor, goal.arity)) if type(goal) is Term else None
+    if run is None:
+        raise DoorlogError(f"Unsupported directive :- {format_brief(goal)} (doorlog runs "
+                           f"{', '.join(f'{n}/{a}' for n, a in DIRECTIVES)})", location)
+    run(db, goal, folder, location)
+
+
+def _consult(db: ClauseDB, goal: Term, folder: Path | None, location) -> None:
+    targets = list_items(goal)[0] if goal.functor == "." else (
+        list_items(goal.args[0])[0] or [goal.args[0]])
+    for target in targets:
+        load_file(db, _resolve(target, folder, location), location, main=False)
+
+
+def _unknown(db: ClauseDB, goal: Term, folder: Path | None, location) -> None:
+    """``:- unknown(fail).``: a call of an undefined predicate fails (``error``: raises)."""
+    mode = goal.args[0]
+    if not (type(mode) is Term and mode.functor in ("fail", "error") and not mode.args):
+        raise DoorlogError(f"unknown/1 takes fail or error, not {format_brief(mode)}",
+                           location)
+    db.unknown_fails = mode.functor == "fail"
+
+
+def _dynamic(db: ClauseDB, goal: Term, folder: Path | None, location) -> None:
+    """``:- dynamic p/1, q/2.``: the predicates exist (calls fail) while without clauses."""
+    stack = [goal.args[0]]
+    while stack:
+        spec = stack.pop()
+        if type(spec) is Term and spec.functor in (",", ".") and spec.arity == 2:
+            stack.extend(spec.args)
+        elif (type(spec) is Term and spec.functor == "/" and spec.arity == 2
+              and type(spec.args[0]) is Term and not spec.args[0].args
+              and type(spec.args[1]) is Number and type(spec.args[1].value) is int):
+            db.declare(spec.args[0], spec.args[1].value)
+        elif spec != NIL:
+            raise DoorlogError(f"dynamic/1 takes Name/Arity, not {format_brief(spec)}",
+                               location)
+
+
+def _ignored(db: ClauseDB, goal: Term, folder: Path | None, location) -> None:
+    """Declarations that change nothing for doorlog (``discontiguous/1``)."""
+
+
+DIRECTIVES = {
+    ("use_module", 1): lambda db, goal, folder, where: _use_module(db, goal.args[0], folder,
+                                                                   where),
+    ("consult", 1): _consult, (".", 2): _consult, ("unknown", 1): _unknown,
+    ("dynamic", 1): _dynamic, ("discontiguous", 1): _ignored,
+}
+"""The directives (``:- goal.``) doorlog runs as it loads a program."""
 
 
 def _use_module(db: ClauseDB, spec: Term_, folder: Path | None, location) -> None:
     if type(spec) is Term and spec.functor == "library" and spec.arity == 1:
         name = str(spec.args[0]).strip("'")
         path = LIBRARY / f"{name}.pl"
-        if not path.exists():
-            raise DoorlogError(f"Unknown library '{name}'", location)
+        if not _exists(path):
+            known = ", ".join(sorted(p.stem for p in LIBRARY.glob("*.pl")))
+            raise DoorlogError(f"Unknown library {format_brief(spec.args[0], 40)}; the "
+                               f"libraries are {known}", location)
         load_file(db, path, location, main=False)
     else:
         load_file(db, _resolve(spec, folder, location), location, main=False)
@@ -79,12 +121,22 @@ def _resolve(target: Term_, folder: Path | None, location) -> Path:
     name = target.value if hasattr(target, "value") else getattr(target, "functor", None)
     if not isinstance(name, str):
         raise DoorlogError(f"Not a file name: {target}", location)
+    if "\0" in name:
+        raise InvalidFileError(f"Not a file name: {target}", location)
     path = Path(name)
     if not path.is_absolute():
         path = (folder or Path.cwd()) / path
-    if not path.exists() and path.suffix != ".pl":
+    if not _exists(path) and path.suffix != ".pl":
         path = path.with_name(path.name + ".pl")
     return path
+
+
+def _exists(path: Path) -> bool:
+    """Whether a file exists; a name the system cannot take (too long) does not."""
+    try:
+        return path.exists()
+    except (OSError, ValueError):
+        return False
 
 
 def read_source(path: Path, location: Location | None = None) -> str:

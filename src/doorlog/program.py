@@ -9,7 +9,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 
 from doorlog.errors import (
@@ -24,6 +24,7 @@ from doorlog.grounding.engine import Grounder
 from doorlog.grounding.tables import GroundingLimits
 from doorlog.grounding.unify import substitute
 from doorlog.inference import Observation, conditional_probabilities
+from doorlog.kc.circuit import compilers
 from doorlog.loader import load_file, load_text
 from doorlog.parser import parse_term
 from doorlog.terms import Term, Term_, Var, is_ground, variables
@@ -48,6 +49,17 @@ class Program:
         return cls(db, name or "<string>")
 
     @classmethod
+    def from_sources(cls, sources: Sequence[str | Path | tuple[str, str]]) -> Program:
+        """Several files (or ``(text, name)`` pairs) read in order as one program."""
+        db = ClauseDB()
+        for source in sources:
+            if isinstance(source, tuple):
+                load_text(db, source[0], source[1], None)
+            else:
+                load_file(db, Path(source), main=False)
+        return cls(db, " + ".join(s[1] if isinstance(s, tuple) else str(s) for s in sources))
+
+    @classmethod
     def from_file(cls, path: str | Path) -> Program:
         db = ClauseDB()
         load_file(db, Path(path))
@@ -67,6 +79,9 @@ class Program:
         value) pairs; values ``True``/``False`` or ``"true"``/``"false"``) adds
         to its ``evidence/1,2`` facts.  Keys are atoms as ProbLog prints them.
         """
+        if knowledge not in compilers():
+            raise UsageError(f"Unknown knowledge compiler {knowledge!r}; choose from "
+                             f"{', '.join(compilers())}")
         grounder = Grounder(self.db, limits)
         observed = self._program_evidence(grounder) + [
             (as_atom(atom), evidence_value(value)) for atom, value in _pairs(evidence)]

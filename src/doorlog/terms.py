@@ -267,6 +267,8 @@ def format_atom(name: str, quoted: bool = False) -> str:
     if not quoted and reads_unquoted(name):
         return name
     escaped = name.replace("\\", "\\\\").replace("'", "\\'").replace("\n", "\\n")
+    if not escaped.isprintable():  # other control characters as ISO's \xHEX\
+        escaped = "".join(c if c.isprintable() else f"\\x{ord(c):x}\\" for c in escaped)
     return f"'{escaped}'"
 
 
@@ -338,7 +340,8 @@ def _format_compound(t: Term, max_priority: int) -> list[Piece]:
         parts = [_operand(args[0], left), _infix_spelling(name, args[1]),
                  _operand(args[1], right)]
         return ["(", *parts, ")"] if priority > max_priority else parts
-    if len(args) == 1 and name in PREFIX and not t.quoted and not _is_operator_atom(args[0]):
+    if (len(args) == 1 and name in PREFIX and not t.quoted and not _is_operator_atom(args[0])
+            and not (type(args[0]) is Number and name in ("-", "+"))):  # - 1 is a number
         priority, arg_max = PREFIX[name]
         parts = [_prefix_spelling(name, args[0]), _operand(args[0], arg_max)]
         return ["(", *parts, ")"] if priority > max_priority else parts
@@ -360,7 +363,7 @@ def _infix_spelling(name: str, right: Term_) -> str:
 
 
 def _prefix_spelling(name: str, arg: Term_) -> str:
-    """``-a``, ``\\+a``, but ``- 1`` (``-1`` is a number) and ``not a``."""
+    """``-a``, ``\\+a``, but ``\\+ 1``, ``- []`` and ``not a``."""
     if name[0].isalpha():
         return name + " "
     if type(arg) is Number or (type(arg) is Term and not arg.args and not arg.quoted

@@ -96,6 +96,8 @@ class ClauseDB:
         self._split: set[tuple[str, int]] = set()
         """Predicates with negative heads, whose positive clauses define ``'h$pos'``."""
         self.loaded: set[Path] = set()
+        self.unknown_fails = False
+        """``:- unknown(fail).`` was given: calls of undefined predicates fail."""
 
     def __contains__(self, key: tuple[str, int]) -> bool:
         return key in self._by_key
@@ -135,6 +137,11 @@ class ClauseDB:
         body = Term(",", (_part(general, POSITIVE),
                           Term("\\+", (_part(general, NEGATIVE),))))
         self._store(Clause(general, body, Kind.RULE, len(self.clauses), location=location))
+
+    def declare(self, name: Term, arity: int) -> None:
+        """A predicate that exists without clauses (``:- dynamic``): its calls fail."""
+        key = Term(name.functor, tuple(Var() for _ in range(arity)), name.quoted).key
+        self._by_key.setdefault(key, [])
 
     def new_group(self) -> int:
         self._ad_count += 1

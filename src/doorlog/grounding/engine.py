@@ -387,10 +387,11 @@ class Grounder:
         return answers[0][1] if answers else None
 
     def check_defined(self, goal: Term) -> None:
-        """Calling a predicate without any clause is an error (ProbLog's UnknownClause)."""
+        """Calling a predicate without any clause is an error (ProbLog's UnknownClause),
+        or a failure after ``:- unknown(fail).``."""
         signature = (goal.functor, goal.arity)
         if signature not in CONTROL and goal.key not in self.db and not (
-                signature in BUILTINS and not goal.quoted):
+                signature in BUILTINS and not goal.quoted) and not self.db.unknown_fails:
             raise UnknownClause(f"No clauses found for '{goal.signature}'", goal.location)
 
     def _solve_goal(self, goal: Term_, calls: Mode = Mode.CALL):

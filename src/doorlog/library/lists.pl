@@ -35,14 +35,11 @@ append([], L, L).
 append([H|T], L, [H|R]) :- append(T, L, R).
 
 % append(+ListOfLists, ?List): List is the concatenation of ListOfLists.
-% Accumulates left to right, so every intermediate list is ground when the
-% input is (ProbLog's formulation).
-append(ListOfLists, List) :- lists_append_all(ListOfLists, [], List).
-
-lists_append_all([], Acc, Acc).
-lists_append_all([L|Ls], Acc, List) :-
-    append(Acc, L, Acc1),
-    lists_append_all(Ls, Acc1, List).
+% Each list is split off the front of List before the rest is appended, so
+% unbound lists split a known List every way (append([A, B], [1, 2]) has
+% three answers) and known lists build it; either way the calls end.
+append([], []).
+append([L|Ls], List) :- append(L, Rest, List), append(Ls, Rest).
 
 % prefix(?Part, ?Whole): Part is a leading part of Whole (ProbLog, SWI).
 prefix(Part, Whole) :- append(Part, _, Whole).

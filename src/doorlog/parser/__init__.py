@@ -7,7 +7,7 @@ subclass ``UnmatchedCharacter``), located at the offending token.
 
 from __future__ import annotations
 
-from doorlog.errors import ParseError
+from doorlog.errors import DoorlogError, ParseError
 from doorlog.parser.lexer import END, ERROR, Token, make_error, tokenize
 from doorlog.parser.reader import Reader, describe
 from doorlog.terms import Term, Term_
@@ -22,7 +22,7 @@ def parse_program(text: str, file: str | None = None) -> list[Term_]:
     """
     try:
         return _parse_clauses(text, file)
-    except ParseError:
+    except DoorlogError:  # a ParseError, or a time limit reached while parsing
         raise
     except RecursionError:
         raise ParseError("Term nesting too deep") from None
@@ -34,7 +34,7 @@ def parse_term(text: str) -> Term_:
     """One term; the final '.' may be left out."""
     try:
         return _parse_one(text)
-    except ParseError:
+    except DoorlogError:  # a ParseError, or a time limit reached while parsing
         raise
     except RecursionError:
         raise ParseError("Term nesting too deep") from None

@@ -112,8 +112,14 @@ def make_error(
     return cls(message, where, source_line(text, where.line))
 
 
+def printable(text: str) -> str:
+    """``text`` for a one-line message: control characters escaped (``\\n``)."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 def unescape(body: str) -> str | None:
-    """The value of a quoted atom or string body; None if an escape is undefined."""
+    """The value of a quoted atom or string body; None if a character code is out of
+    range.  An escape Prolog does not define (``\\q``) stays as written, as in ProbLog."""
     if "\\" not in body:
         return body
     bad = False
@@ -127,10 +133,7 @@ def unescape(body: str) -> str | None:
                 bad = True
                 return ""
             return chr(number)
-        if code not in _ESCAPES:
-            bad = True
-            return ""
-        return _ESCAPES[code]
+        return _ESCAPES.get(code, match.group(0))
 
     value = _ESCAPE_RE.sub(replace, body)
     return None if bad else value
@@ -197,7 +200,11 @@ class _Scanner:
             self.error("Integer too long", start)
             return False
         if kind == "float":
-            self.add(NUM, float(lexeme), start, end)
+            value = float(lexeme)
+            if value == float("inf"):
+                self.error(f"Number out of range: {lexeme}", start)
+                return False
+            self.add(NUM, value, start, end)
         elif kind == "based_int":
             self.add(NUM, int(lexeme[2:], {"x": 16, "o": 8, "b": 2}[lexeme[1]]), start, end)
         elif kind == "char_code":
@@ -224,7 +231,7 @@ class _Scanner:
     def quoted(self, kind: str, lexeme: str, start: int, end: int) -> None:
         value = unescape(lexeme[1:-1])
         if value is None:
-            self.error(f"Undefined escape sequence in {lexeme}", start)
+            self.error(f"Character code out of range in {printable(lexeme)}", start)
         elif kind == "string":
             self.add(STR, value, start, end)
         else:

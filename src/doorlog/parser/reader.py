@@ -9,8 +9,9 @@ Reading rules worth knowing:
 
 - A name directly followed by ``(`` is a functor (``-(1)``, ``\\+(a)``); with
   layout between it is an operator (``- (1)`` is prefix minus on ``(1)``).
-- ``-`` directly followed by a number, where a term is expected, is a
-  negative literal (``X is -7 // 2``); ``3-1`` and ``3 - 1`` are subtraction.
+- ``-`` followed by a number, where a term is expected, is a negative
+  literal (``X is -7 // 2``, and ``- 1`` as in ProbLog); ``3-1`` and ``3 - 1``
+  are subtraction, ``-(1)`` is the compound.
 - A prefix operator followed by something that cannot start a term (``f(-)``,
   ``X = (+)``, ``- = x``) is an atom; so is an infix operator in operand
   position (``maplist(=, L1, L2)``).
@@ -205,7 +206,7 @@ class _ReadState:
             return
         name = token.value
         following = self.tokens[self.k + 1]
-        if name == "-" and following.kind == NUM and following.start == token.end:
+        if name == "-" and following.kind == NUM:
             self.push(Number(-following.value), 2)
         elif name in PREFIX and _starts_term(following):
             priority, arg_max = PREFIX[name]
