@@ -1,0 +1,177 @@
+"""The deterministic builtin predicates, and ``BUILTINS``, the registry the engine consults.
+
+This module holds the registry and what every builtin shares (argument modes,
+``unified``); the builtins themselves live in its modules by subject:
+``terms`` (unification, comparison, type tests, term construction),
+``numbers``, ``lists`` and ``atoms``.
+
+A builtin is ``f(args, goal) -> Iterable[Bindings]``: ``args`` are the goal's
+arguments with the caller's bindings applied (they may hold unbound variables),
+and each solution is a fresh dict binding variables of ``args``; yielding
+nothing is failure.  Control and meta predicates (``,`` ``;`` ``\\+`` ``call/N``
+``findall/3`` ...) belong to the engine; ``is/2`` and the numeric comparisons
+live in ``arithmetic``.  Behaviour follows ProbLog's ``engine_builtin.py``,
+including its argument modes (see ``check_mode``).  Output arguments unify as
+``=/2`` does, so ``'plain'`` matches ``plain`` there; ``==/2`` and the
+standard order keep them apart.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Iterator
+
+from doorlog.errors import CallModeError, InvalidArgumentType, Location
+from doorlog.grounding.unify import Bindings, unify
+from doorlog.terms import (
+    NIL,
+    Number,
+    Term,
+    Term_,
+    Var,
+    format_term,
+    is_ground,
+    list_items,
+)
+
+Args = tuple[Term_, ...]
+Builtin = Callable[[Args, Term], Iterable[Bindings]]
+BUILTINS: dict[tuple[str, int], Builtin] = {}
+CONTROL: dict[tuple[str, int], bool] = {
+    (",", 2): False, (";", 2): False, ("true", 0): False, ("fail", 0): False,
+    ("false", 0): False, ("->", 2): True, ("\\+", 1): True, ("not", 1): True,
+    ("findall", 3): True, ("forall", 2): True}
+"""The control and meta predicates, which the engine runs itself, each with
+whether it tests instantiation: a negation, an if-then-else condition or a
+findall/3 goal with unbound variables answers otherwise than its instances."""
+INSTANTIATION_TESTS: set[tuple[str, int]] = set()
+"""The builtins whose success depends on how instantiated their arguments are,
+not only on what they unify with (``var/1``, ``==/2``, ``\\=/2``, the standard
+order): see :mod:`doorlog.grounding.analysis`."""
+
+
+def builtin(name: str, arity: int,
+            tests_instantiation: bool = False) -> Callable[[Builtin], Builtin]:
+    """Register the decorated function as the builtin ``name/arity``."""
+
+    def register(function: Builtin) -> Builtin:
+        BUILTINS[(name, arity)] = function
+        if tests_instantiation:
+            INSTANTIATION_TESTS.add((name, arity))
+        return function
+
+    return register
+
+
+# --- argument modes (ProbLog's check_mode) ------------------------------------------
+
+
+def is_int(t: Term_) -> bool:
+    return type(t) is Number and type(t.value) is int
+
+
+def is_atom(t: Term_) -> bool:
+    return type(t) is Term and not t.args
+
+
+def is_list(t: Term_) -> bool:
+    """ProbLog's notion of a list: ``[]``, or cells ending in ``[]`` or a variable."""
+    if t == NIL:
+        return True
+    tail = list_items(t)[1]
+    return tail is not t and (type(tail) is Var or tail == NIL)
+
+
+# code -> (name in messages, test); ProbLog's 'I' is the same as 'i' here.
+_MODES: dict[str, tuple[str, Callable[[Term_], bool]]] = {
+    "i": ("integer", is_int),
+    "v": ("var", lambda t: type(t) is Var),
+    "n": ("nonvar", lambda t: type(t) is not Var),
+    "a": ("atom", is_atom),
+    "N": ("number", lambda t: type(t) is Number),
+    "L": ("fixed_list", lambda t: list_items(t)[1] == NIL),
+    "l": ("list", is_list),
+    "<": ("compare", lambda t: is_atom(t) and t.functor in ("<", "=", ">")),
+    "g": ("ground", is_ground),
+    "*": ("any", lambda t: True),
+}
+
+
+def _could_fit(t: Term_, code: str) -> bool:
+    """Whether some instance of ``t`` passes the test ``code`` (for error classes)."""
+    if code in "*g" or _MODES[code][1](t):
+        return True
+    if code == "v":
+        return False
+    if code in "Ll":
+        return type(list_items(t)[1]) is Var
+    return type(t) is Var
+
+
+def check_mode(args: Args, modes: list[str], goal: Term) -> int:
+    """The index of the first mode (a string of ``_MODES`` codes) that ``args`` fit.
+
+    As in ProbLog, a call that fits no mode is an error, not a failure; it is a
+    ``CallModeError`` when more instantiation could make it fit (``length(L, N)``)
+    and an ``InvalidArgumentType`` when nothing could (``length(foo, N)``).  The
+    message is ProbLog's: ``Invalid argument types for call to 'length/2': ...``.
+    """
+    for index, mode in enumerate(modes):
+        if all(_MODES[code][1](arg) for arg, code in zip(args, mode, strict=True)):
+            return index
+    fixable = any(all(_could_fit(a, c) for a, c in zip(args, m, strict=True)) for m in modes)
+    expected = ") or (".join(", ".join(_MODES[c][0] for c in m) for m in modes)
+    error = CallModeError if fixable else InvalidArgumentType
+    raise error(
+        f"Invalid argument types for call to '{goal.signature}': "
+        f"arguments: ({', '.join(map(format_term, args))}), expected: ({expected})",
+        goal.location,
+    )
+
+
+def argument_error(goal: Term, why: str, error: type = CallModeError) -> Exception:
+    return error(f"Invalid argument for call to '{goal.signature}': {why}", goal.location)
+
+
+def unified(*pairs: tuple[Term_, Term_]) -> Iterator[Bindings]:
+    """One solution if every pair unifies (as ``=/2`` does), none otherwise."""
+    bindings: Bindings = {}
+    if all(unify(x, y, bindings, lenient_quotes=True) for x, y in pairs):
+        yield bindings
+
+
+def succeed_if(condition: bool) -> Iterator[Bindings]:
+    if condition:
+        yield {}
+
+
+# --- goals in call position ------------------------------------------------------
+
+
+def callable_goal(goal: Term_, location: Location | None) -> Term:
+    """The goal to run for a term in call position (``call/N`` unwrapped)."""
+    while True:
+        if type(goal) is Var:
+            raise CallModeError("Cannot call an unbound goal", location)
+        if type(goal) is not Term:
+            raise InvalidArgumentType(f"Cannot call a non-callable term: {goal}", location)
+        if goal.functor != "call" or not goal.args:
+            return goal
+        goal = _add_args(goal)
+
+
+def _add_args(goal: Term) -> Term:
+    """``call(G, A1, ...)`` as the goal G with the extra arguments appended."""
+    target, extra = goal.args[0], goal.args[1:]
+    if type(target) is Var:
+        raise CallModeError("call/N with an unbound goal", goal.location)
+    if type(target) is Number or type(target) is not Term:
+        raise InvalidArgumentType(f"call/N on a non-callable term: {target}", goal.location)
+    return Term(target.functor, target.args + extra, target.quoted,
+                target.location or goal.location)
+
+
+
+from doorlog.grounding.builtins import atoms, lists, numbers, terms  # noqa: E402  (registers)
+
+__all__ = ["BUILTINS", "CONTROL", "INSTANTIATION_TESTS", "atoms", "builtin", "callable_goal",
+           "check_mode", "lists", "numbers", "terms", "unified"]

@@ -1,0 +1,95 @@
+"""Builtins on lists: ``length/2`` and the sorts (standard order of terms)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+
+from doorlog.errors import CallModeError, InvalidArgumentType
+from doorlog.grounding.builtins import (
+    Args,
+    argument_error,
+    builtin,
+    check_mode,
+    unified,
+)
+from doorlog.grounding.order import sort_terms
+from doorlog.grounding.unify import Bindings
+from doorlog.terms import (
+    Number,
+    Term,
+    Term_,
+    Var,
+    format_term,
+    list_items,
+    make_list,
+)
+
+# --- lists --------------------------------------------------------------------------
+
+
+@builtin("length", 2)
+def length(args: Args, goal: Term) -> Iterator[Bindings]:
+    """ProbLog's modes: a proper list, or a partial list and a length (negative fails).
+
+    ``length(L, N)`` with both open is an error, as in ProbLog, never an endless enumeration.
+    """
+    lst, n = args
+    items, _ = list_items(lst)
+    if check_mode(args, ["Li", "Lv", "li", "vi"], goal) < 2:
+        return unified((n, Number(len(items))))
+    missing = n.value - len(items)
+    if missing < 0:
+        return iter(())
+    return unified((lst, make_list([*items, *(Var() for _ in range(missing))])))
+
+
+def _sorted(args: Args, goal: Term, mode: str = "L*", **how) -> Iterator[Bindings]:
+    """Unify the last argument with the list argument (``L`` in ``mode``) sorted ``how``."""
+    check_mode(args, [mode], goal)
+    items = list_items(args[mode.index("L")])[0]
+    return unified((args[-1], make_list(sort_terms(items, **how))))
+
+
+@builtin("sort", 2, tests_instantiation=True)
+def sort(args: Args, goal: Term) -> Iterator[Bindings]:
+    """Standard order without duplicates (variables stay distinct)."""
+    return _sorted(args, goal, unique=True)
+
+
+@builtin("msort", 2, tests_instantiation=True)
+def msort(args: Args, goal: Term) -> Iterator[Bindings]:
+    """Standard order, keeping duplicates (not in ProbLog; SWI's msort/2)."""
+    return _sorted(args, goal)
+
+
+def _argument_key(position: int, goal: Term, signature: str = "") -> Callable[[Term_], Term_]:
+    """The subterm an item sorts on: argument ``position`` (of a ``signature`` term)."""
+
+    def key(item: Term_) -> Term_:
+        if type(item) is Term and len(item.args) >= position and (
+            not signature or item.signature == signature
+        ):
+            return item.args[position - 1]
+        raise argument_error(goal, f"cannot sort {format_term(item)} on argument {position}",
+                              CallModeError if type(item) is Var else InvalidArgumentType)
+
+    return key
+
+
+@builtin("keysort", 2, tests_instantiation=True)
+def keysort(args: Args, goal: Term) -> Iterator[Bindings]:
+    """Stable sort of Key-Value pairs on Key (not in ProbLog; ISO keysort/2)."""
+    return _sorted(args, goal, key=_argument_key(1, goal, "-/2"))
+
+
+@builtin("sort", 4, tests_instantiation=True)
+def sort4(args: Args, goal: Term) -> Iterator[Bindings]:
+    """``sort(Key, Order, List, Sorted)`` as in SWI (not in ProbLog); stable."""
+    key, order = args[0], args[1]
+    check_mode(args, ["iaL*"], goal)
+    if key.value < 0 or order.functor not in ("@<", "@>", "@=<", "@>="):
+        raise argument_error(goal, "expected Key >= 0 and Order one of @< @> @=< @>=",
+                              InvalidArgumentType)
+    return _sorted(args, goal, "iaL*", unique=order.functor in ("@<", "@>"),
+                   descending=order.functor in ("@>", "@>="),
+                   key=_argument_key(key.value, goal) if key.value else None)
