@@ -47,22 +47,23 @@ def child(path: str, knowledge: str, throughput: bool) -> None:
     numpy is imported only for the throughput step, as ``doorlog query`` never
     imports it: otherwise its import would count in every end-to-end time.
     """
-    import doorlog.inference as inference
     from doorlog import Program
+    from doorlog.compilation import Portfolio
 
     circuits, compile_seconds = [], [0.0]
-    original = inference.compile_part
 
-    def recording(*args, **kwargs):
-        start = time.perf_counter()
-        circuit = original(*args, **kwargs)
-        compile_seconds[0] += time.perf_counter() - start
-        circuits.append(circuit)
-        return circuit
+    class Recording(Portfolio):
+        """The default attempts, each compiled circuit and its compile time recorded."""
 
-    inference.compile_part = recording
+        def compile(self, *args, **kwargs):
+            start = time.perf_counter()
+            circuit = super().compile(*args, **kwargs)
+            compile_seconds[0] += time.perf_counter() - start
+            circuits.append(circuit)
+            return circuit
+
     start = time.perf_counter()
-    answers = Program.from_file(path).query(knowledge=knowledge)
+    answers = Program.from_file(path).query(knowledge=knowledge, portfolio=Recording())
     result = {"answers": answers, "seconds": time.perf_counter() - start,
               "compile_seconds": compile_seconds[0],
               "nodes": sum(c.size().nodes for c in circuits),

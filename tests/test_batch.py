@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import doctest
 import itertools
-from collections import OrderedDict
 
 import numpy as np
 import pytest
 
-from doorlog import Program, inference
+from doorlog import Program
 from doorlog import batch as batch_module
 from doorlog.batch import BatchQuery
+from doorlog.compilation import CircuitCache
+from doorlog.errors import UnknownAtom
 from doorlog.kc import flat, nnf
 from doorlog.lfi import examples
 
@@ -49,7 +50,7 @@ def test_impossible_rows_are_nan_and_unknown_atoms_are_errors():
     batch = BatchQuery(program, ["a"], ["never", "always"])
     got = batch.probabilities([{"never": True}, {"always": False}, {"always": True}])
     assert np.isnan(got[:2]).all() and got[2] == pytest.approx([0.3])
-    with pytest.raises(KeyError, match="not one of the observable atoms"):
+    with pytest.raises(UnknownAtom, match="not one of the observable atoms"):
         batch.probabilities([{"a": True}])
 
 
@@ -71,40 +72,39 @@ def test_observed_atoms_of_a_cycle_are_solved_for_their_least_fixpoint():
     assert np.allclose(got, expected, atol=1e-12)
 
 
-def _counting_compiles(monkeypatch) -> list[int]:
-    """Record each real compilation behind ``compile_reused``, from an empty cache."""
-    compiled: list[int] = []
-    real = inference.compile_part
-
-    def counted(*args, **kwargs):
-        compiled.append(1)
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(inference, "compile_part", counted)
-    monkeypatch.setattr(inference, "_CIRCUITS", OrderedDict())
-    return compiled
-
-
-def test_programs_that_differ_only_in_probabilities_share_one_compilation(monkeypatch):
-    compiled = _counting_compiles(monkeypatch)
-    first = BatchQuery(Program.from_string("0.3::s1. 0.6::s2. t :- s1, s2."), ["s1"], ["t"])
-    second = BatchQuery(Program.from_string("0.9::s1. 0.1::s2. t :- s1, s2."), ["s1"], ["t"])
-    assert len(compiled) == 1 and second.circuit.flat is first.circuit.flat
+def test_programs_that_differ_only_in_probabilities_share_one_compilation():
+    cache = CircuitCache()
+    first = BatchQuery(Program.from_string("0.3::s1. 0.6::s2. t :- s1, s2."), ["s1"], ["t"],
+                       cache=cache)
+    second = BatchQuery(Program.from_string("0.9::s1. 0.1::s2. t :- s1, s2."), ["s1"], ["t"],
+                        cache=cache)
+    assert cache.compilations == 1 and second.circuit.flat is first.circuit.flat
     assert first.probabilities([{"t": False}])[0, 0] == pytest.approx(0.3 * 0.4 / (1 - 0.18))
     assert second.probabilities([{"t": False}])[0, 0] == pytest.approx(0.9 * 0.9 / (1 - 0.09))
 
 
-def test_a_disjunction_that_no_longer_sums_to_one_is_compiled_again(monkeypatch):
-    compiled = _counting_compiles(monkeypatch)
-    full = BatchQuery(Program.from_string("0.5::u(x); 0.5::u(y)."), ["u(x)"], ["u(y)"])
-    partial = BatchQuery(Program.from_string("0.2::u(x); 0.3::u(y)."), ["u(x)"], ["u(y)"])
-    assert len(compiled) == 2  # the second has a "none" choice: another structure
+def test_each_program_compiles_into_its_own_cache_by_default():
+    first = Program.from_string("0.3::s1. t :- s1.")
+    BatchQuery(first, ["s1"], ["t"])
+    BatchQuery(first, ["s1"], ["t"])
+    second = Program.from_string("0.4::s1. t :- s1.")
+    BatchQuery(second, ["s1"], ["t"])
+    assert (first.circuits.compilations, len(first.circuits)) == (1, 1)
+    assert (second.circuits.compilations, len(second.circuits)) == (1, 1)
+
+
+def test_a_disjunction_that_no_longer_sums_to_one_is_compiled_again():
+    cache = CircuitCache()
+    full = BatchQuery(Program.from_string("0.5::u(x); 0.5::u(y)."), ["u(x)"], ["u(y)"],
+                      cache=cache)
+    partial = BatchQuery(Program.from_string("0.2::u(x); 0.3::u(y)."), ["u(x)"], ["u(y)"],
+                         cache=cache)
+    assert cache.compilations == 2  # the second has a "none" choice: another structure
     assert full.probabilities([{"u(y)": False}])[0, 0] == pytest.approx(1.0)
     assert partial.probabilities([{"u(y)": False}])[0, 0] == pytest.approx(0.2 / 0.7)
 
 
-def test_a_reweighted_batch_answers_as_the_program_with_those_values(monkeypatch):
-    compiled = _counting_compiles(monkeypatch)
+def test_a_reweighted_batch_answers_as_the_program_with_those_values():
     program = Program.from_string("t(_)::v1. t(_)::v2. w :- v1. w :- v2.")
     index = {str(c.head): c.index for c in program.db.clauses}
     start = BatchQuery(program, ["v1", "v2"], ["w"], learnable={index["v1"]: 0.5,
@@ -115,14 +115,14 @@ def test_a_reweighted_batch_answers_as_the_program_with_those_values(monkeypatch
     rows = [{"w": True}, {"w": False}, {}]
     assert np.allclose(batch.probabilities(rows), written.probabilities(rows), atol=1e-15,
                        equal_nan=True)
-    assert compiled == [1] and batch.circuit.flat is start.circuit.flat
+    assert program.circuits.compilations == 1 and batch.circuit.flat is start.circuit.flat
     assert start.probabilities([{}])[0] == pytest.approx([0.5, 0.5])
 
 
-def test_forgotten_circuits_are_compiled_again(monkeypatch):
-    compiled = _counting_compiles(monkeypatch)
-    BatchQuery(Program.from_string("0.3::s1. t :- s1."), ["s1"], ["t"])
-    BatchQuery(Program.from_string("0.4::s1. t :- s1."), ["s1"], ["t"])
-    inference.forget_compiled_circuits()
-    BatchQuery(Program.from_string("0.5::s1. t :- s1."), ["s1"], ["t"])
-    assert len(compiled) == 2
+def test_forgotten_circuits_are_compiled_again():
+    cache = CircuitCache()
+    BatchQuery(Program.from_string("0.3::s1. t :- s1."), ["s1"], ["t"], cache=cache)
+    BatchQuery(Program.from_string("0.4::s1. t :- s1."), ["s1"], ["t"], cache=cache)
+    cache.clear()
+    BatchQuery(Program.from_string("0.5::s1. t :- s1."), ["s1"], ["t"], cache=cache)
+    assert cache.compilations == 2 and len(cache) == 1

@@ -18,9 +18,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from doorlog.kc import bdd as bdd_module
-from doorlog.kc import bdd_apply, bdd_walk, bdd_wmc
 from doorlog.kc.bdd import BDD
-from doorlog.kc.bdd_wmc import GapProducts
+from doorlog.kc.bdd import apply as bdd_apply
+from doorlog.kc.bdd import walk as bdd_walk
+from doorlog.kc.bdd import wmc as bdd_wmc
+from doorlog.kc.bdd.wmc import GapProducts
 
 MAX_VARS = 8
 SETTINGS = settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -500,7 +502,7 @@ def test_node_limit_stops_a_growing_compilation():
     bdd = BDD()
     xs = [bdd.var(bdd.add_var()) for _ in range(12)]
     f = bdd.disjoin([bdd.apply_and(x, y) for x, y in zip(xs[::2], xs[1::2], strict=True)])
-    bdd.node_limit = len(bdd._var) + 1  # restrict makes nodes too
+    bdd.node_limit = bdd.stats()["nodes"] + 1  # restrict makes nodes too
     with pytest.raises(NodeLimitExceeded):
         bdd.restrict(f, {11: True})
 

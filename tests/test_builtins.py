@@ -20,7 +20,7 @@ from doorlog.errors import (
 )
 from doorlog.grounding.arithmetic import evaluate
 from doorlog.grounding.builtins import BUILTINS
-from doorlog.grounding.order import compare_terms, sort_terms, term_key
+from doorlog.grounding.standard_order import compare_terms, sort_terms, term_key
 from doorlog.grounding.unify import substitute
 from doorlog.terms import NIL, Number, String, Term, Var, list_items, make_list
 

@@ -21,10 +21,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from doorlog import DoorlogError, NegativeCycle, Program
-from doorlog.kc import cnf as cnf_module
-from doorlog.kc import dpll as dpll_module
-from doorlog.kc.bdd import NodeLimitExceeded
-from doorlog.kc.circuit import compile
+from doorlog.kc.circuit import NodeLimitExceeded, compile
+from doorlog.kc.ddnnf import DDNNFCircuit
+from doorlog.kc.ddnnf.cnf import UnfoldBudget
 from doorlog.kc.formula import Formula
 from doorlog.kc.nnf import AND, LIT_FALSE, LIT_TRUE, OR
 
@@ -179,12 +178,7 @@ def test_stage_unrolling_counts_like_brute_force(case) -> None:
     """With no budget for proof unfolding, cyclic sets are unrolled into stages."""
     formula, strata = case
     expected = brute_force(formula, strata)
-    saved = cnf_module.UNFOLD_COPIES
-    cnf_module.UNFOLD_COPIES = (0, 0)
-    try:
-        circuit = compile(formula, "ddnnf")
-    finally:
-        cnf_module.UNFOLD_COPIES = saved
+    circuit = DDNNFCircuit(formula, unfold=UnfoldBudget(copies=0, copies_per_atom=0))
     for name in formula.roots:
         assert circuit.wmc(name) == _approx(expected[name]), name
 
@@ -348,9 +342,8 @@ def test_thousands_of_variables() -> None:
     assert circuit.wmc("top") == pytest.approx(parity_probability(1500), abs=1e-12)
 
 
-def test_deep_search_needs_no_python_recursion(monkeypatch) -> None:
+def test_deep_search_needs_no_python_recursion() -> None:
     """Peeling the chain from its top nests 400 components; the stack is explicit."""
-    monkeypatch.setattr(dpll_module, "SPAN_MIN", 10 ** 9)
     depth = 0
     frame = sys._getframe()
     while frame is not None:
@@ -358,7 +351,7 @@ def test_deep_search_needs_no_python_recursion(monkeypatch) -> None:
     limit = sys.getrecursionlimit()
     sys.setrecursionlimit(depth + 120)
     try:
-        circuit = compile(parity_chain(400), "ddnnf")
+        circuit = DDNNFCircuit(parity_chain(400), span_min=10 ** 9)  # never cut in the middle
     finally:
         sys.setrecursionlimit(limit)
     assert circuit.wmc("top") == pytest.approx(parity_probability(400), abs=1e-12)

@@ -19,6 +19,10 @@ from doorlog import (
     Program,
     UnknownClause,
 )
+from doorlog.compilation import Attempt, Portfolio
+from doorlog.grounding.engine import Grounder
+from doorlog.inference import conditional_probabilities
+from doorlog.parser import parse_term
 
 
 def run(text: str, **kwargs) -> dict[str, float]:
@@ -210,12 +214,11 @@ def test_findall_result_must_be_a_list_or_a_variable() -> None:
         run("b(2). l(L) :- findall(X, b(X), L). m :- l(1). query(m).")
 
 
-def test_order_fallback_under_node_budgets_gives_the_same_answer(monkeypatch) -> None:
-    import doorlog.inference as inference
-
+def test_order_fallback_under_node_budgets_gives_the_same_answer() -> None:
     text = ("0.6::e(0,1). 0.4::e(1,0). 0.6::e(1,2). 0.5::e(0,2). 0.3::e(2,0)."
             " p(X,Y) :- e(X,Y). p(X,Y) :- e(X,Z), p(Z,Y). query(p(0,2)). query(p(2,1)).")
-    expected = run(text)
-    monkeypatch.setattr(inference, "ATTEMPTS",
-                        (("deepest", 3), ("discovery", 3), ("deepest", None)))
-    assert run(text) == approx(expected)
+    grounder = Grounder(Program.from_string(text).db)
+    queries = {atom: grounder.literal(parse_term(atom)) for atom in ("p(0,2)", "p(2,1)")}
+    tight = Portfolio(plain=(Attempt("deepest", 3), Attempt("discovery", 3), Attempt("zipper")))
+    got = conditional_probabilities(grounder.program, queries, [], portfolio=tight)
+    assert got == approx(run(text))

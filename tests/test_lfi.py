@@ -232,20 +232,11 @@ def test_log_likelihood_never_decreases(task):
     assert all(b >= a - 1e-9 for a, b in zip(trace, trace[1:], strict=False)), trace
 
 
-def test_learning_again_from_other_examples_reuses_the_circuit(monkeypatch):
-    from collections import OrderedDict
-
-    from doorlog import inference
-
-    compiled = []
-    real = inference.compile_part
-    monkeypatch.setattr(inference, "compile_part",
-                        lambda *args, **kwargs: compiled.append(1) or real(*args, **kwargs))
-    monkeypatch.setattr(inference, "_CIRCUITS", OrderedDict())
+def test_learning_again_from_other_examples_reuses_the_circuit():
     model = Program.from_string("t(_)::flip(C) :- side(C). side(s1). side(s2).")
     first = learn(model, [{"flip(s1)": True, "flip(s2)": False}] * 3)
     # the atoms met in the other order: ground in another order, the same structure
     second = learn(model, [{"flip(s2)": True, "flip(s1)": True}, {"flip(s1)": False}])
-    assert len(compiled) == 1
+    assert model.circuits.compilations == 1
     assert first.weights == pytest.approx({"flip(C) :- side(C)": 0.5})
     assert second.weights == pytest.approx({"flip(C) :- side(C)": 2 / 3})

@@ -2,18 +2,18 @@
 
 from __future__ import annotations
 
-import doctest
 import re
 
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from doorlog import Program
+from doorlog import InvalidArgument, Program
+from doorlog.compilation import Attempt, Portfolio
+from doorlog.compilation.orders import ORDERS, _centre_of_gravity, _span, choice_order
+from doorlog.compilation.translate import ChoiceVariable, formula_for
 from doorlog.grounding.engine import Grounder
-from doorlog.kc import orders
-from doorlog.kc.formula import formula_for
-from doorlog.kc.orders import ORDERS, _centre_of_gravity, _span, choice_order
+from doorlog.inference import Observation, conditional_probabilities
 from doorlog.parser import parse_term
 
 
@@ -36,11 +36,6 @@ def ground(text: str, *queries: str):
     grounder = Grounder(Program.from_string(text).db)
     roots = [abs(lit) for q in queries for _, lit in grounder.solve(parse_term(q)) if lit]
     return grounder.program, grounder.program.relevant_nodes(roots), roots
-
-
-def test_doctests() -> None:
-    failures, _ = doctest.testmod(orders)
-    assert failures == 0
 
 
 def test_deepest_keeps_both_directions_of_a_grid_edge_adjacent() -> None:
@@ -66,25 +61,28 @@ def test_every_order_gives_each_annotated_disjunction_adjacent_heads() -> None:
 
 def test_unknown_order_is_an_error() -> None:
     gp, nodes, roots = ground("0.5::a.", "a")
-    with pytest.raises(ValueError, match="unknown variable order 'random'"):
+    with pytest.raises(InvalidArgument, match="Unknown variable order 'random'"):
         choice_order(gp, nodes, roots, "random")
 
 
 @pytest.mark.parametrize("order", ORDERS)
-def test_the_answer_does_not_depend_on_the_order(order: str, monkeypatch) -> None:
-    import doorlog.inference as inference
-
+def test_the_answer_does_not_depend_on_the_order(order: str) -> None:
     text = grid_text(3) + "evidence(path(4,8))."
     expected = Program.from_string(text).query()
-    monkeypatch.setattr(inference, "ATTEMPTS", ((order, None),))
-    assert Program.from_string(text).query() == pytest.approx(expected, abs=1e-12)
+    grounder = Grounder(Program.from_string(text).db)
+    query, seen = (grounder.literal(parse_term(atom)) for atom in ("path(0,8)", "path(4,8)"))
+    got = conditional_probabilities(grounder.program, {"path(0,8)": query},
+                                    [Observation("path(4,8)", seen, True)],
+                                    portfolio=Portfolio(plain=(Attempt(order),)))
+    assert got == pytest.approx(expected, abs=1e-12)
 
 
 def test_formula_numbers_variables_in_choice_order() -> None:
     gp, nodes, roots = ground(grid_text(2), "path(0,3)")
     formula = formula_for(gp, nodes, {"q": tuple(roots)}, "deepest")
-    expected = [gp.choices[c].label for c in choice_order(gp, nodes, roots, "deepest")]
-    assert formula.labels == expected
+    expected = [ChoiceVariable(c, gp.choices[c].label)
+                for c in choice_order(gp, nodes, roots, "deepest")]
+    assert formula.labels == expected and formula.order == "deepest"
 
 
 groups_strategy = st.lists(st.sets(st.integers(0, 19), min_size=2, max_size=6),

@@ -5,9 +5,11 @@ an indicator variable for every observable atom; each evidence row then only
 changes indicator weights, and all rows are evaluated in one batched,
 log-space pass.  This is how a learnt model classifies thousands of
 examples without recompiling per example.  Nor is a program recompiled for
-other probabilities: :func:`doorlog.inference.compile_reused` (also the
-learner's) keeps circuits by the structure of their formula, and
-:meth:`BatchQuery.with_parameters` reweights a batch without grounding.
+other probabilities: a batch compiles through a
+:class:`~doorlog.compilation.cache.CircuitCache` (by default its program's,
+which the learner uses too), which keeps circuits by the structure of their
+formula, and :meth:`BatchQuery.with_parameters` reweights a batch without
+grounding.
 
 >>> from doorlog import Program
 >>> p = Program.from_string("0.3::rain. 0.6::wind. storm :- rain, wind.")
@@ -24,29 +26,30 @@ from dataclasses import replace
 
 import numpy as np
 
+from doorlog.compilation.cache import CircuitCache
+from doorlog.errors import UnknownAtom
 from doorlog.grounding.engine import Grounder
-from doorlog.grounding.ground_program import Choice, GroundProgram
-from doorlog.inference import CERTAIN, compile_reused
-from doorlog.parser import parse_term
-from doorlog.program import Program
-from doorlog.terms import Term, Term_
-
-AtomLike = str | Term
+from doorlog.grounding.ground_program import CERTAIN, Choice, GroundProgram
+from doorlog.program import AtomLike, Program, as_term
 
 
 class BatchQuery:
     """P(query | evidence row) for fixed queries and a fixed set of observable atoms.
 
     ``learnable`` gives values for ``t(...)`` probabilities by clause index;
-    ``prefer`` is a variable order that suited a similar program, tried first.
+    ``prefer`` is a variable order that suited a similar program, tried first;
+    ``cache`` keeps the circuit for batches of the same structure (by
+    default the program's own, ``program.circuits``).
     """
 
     def __init__(self, program: Program, queries: Sequence[AtomLike],
                  observable: Sequence[AtomLike], knowledge: str = "bdd",
-                 prefer: str | None = None, learnable: Mapping[int, float] | None = None):
+                 prefer: str | None = None, learnable: Mapping[int, float] | None = None,
+                 cache: CircuitCache | None = None):
         grounder = Grounder(program.db, learnable=learnable)
-        self.queries = [_term(q) for q in queries]
-        self.observable = [_term(a) for a in observable]
+        self._cache = program.circuits if cache is None else cache
+        self.queries = [as_term(q) for q in queries]
+        self.observable = [as_term(a) for a in observable]
         self._observed_lits = [grounder.literal(a) for a in self.observable]
         self._query_lits = [grounder.literal(q) for q in self.queries]
         self._uncertain = tuple(dict.fromkeys(
@@ -76,8 +79,8 @@ class BatchQuery:
     def _compile(self, program: GroundProgram, prefer: str | None) -> None:
         program.check_groups()
         self._program = program
-        self.circuit = compile_reused(program, self._nodes, self._roots, self._knowledge,
-                                      self._uncertain, prefer)
+        self.circuit = self._cache.compile(program, self._nodes, self._roots, self._knowledge,
+                                           self._uncertain, prefer)
         formula = self.circuit.formula
         self._column = {lit: var for var, lit in formula.indicators}
         weights = np.array(formula.weights, dtype=float).reshape(-1, 2)
@@ -129,16 +132,13 @@ class BatchQuery:
         position = self._positions.get(atom)
         if position is None:
             try:
-                position = self._positions[atom] = self._index[str(_term(atom))]
+                position = self._positions[atom] = self._index[str(as_term(atom))]
             except KeyError:
-                raise KeyError(f"{atom} is not one of the observable atoms") from None
+                raise UnknownAtom(f"{atom} is not one of the observable atoms") from None
         return position
 
 
-def _term(atom: AtomLike) -> Term_:
-    return parse_term(atom) if isinstance(atom, str) else atom
-
-
 def _with_value(choice: Choice, learnable: Mapping[int, float]) -> Choice:
-    index = getattr(choice.source, "index", None)
-    return choice if index not in learnable else replace(choice, probability=learnable[index])
+    if choice.source is None or choice.source.index not in learnable:
+        return choice
+    return replace(choice, probability=learnable[choice.source.index])

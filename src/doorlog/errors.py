@@ -103,6 +103,15 @@ class GroundingLimitError(GroundingError):
     """Grounding went deeper or grew larger than the configured limit."""
 
 
+class InvalidArgument(DoorlogError, ValueError):
+    """A Python caller passed an argument doorlog cannot use: a weight array of the
+    wrong shape, an unknown variable order, an atom a batch does not observe."""
+
+
+class UnknownAtom(InvalidArgument, KeyError):
+    """An atom that is not one of those a batch was built to observe."""
+
+
 class InvalidValue(DoorlogError):
     """A probability outside [0, 1], or an annotated disjunction summing over 1."""
 

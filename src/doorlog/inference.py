@@ -9,18 +9,11 @@ instead of one exponential circuit.
 
 from __future__ import annotations
 
-import copy
-from collections import OrderedDict
 from dataclasses import dataclass
 
+from doorlog.compilation.portfolio import DEFAULT_PORTFOLIO, Portfolio
 from doorlog.errors import InconsistentEvidenceError
-from doorlog.grounding.ground_program import GroundProgram
-from doorlog.kc.bdd import NodeLimitExceeded
-from doorlog.kc.circuit import Circuit, compile
-from doorlog.kc.formula import Formula, formula_for
-
-CERTAIN = 0
-"""The literal of an atom true in every world."""
+from doorlog.grounding.ground_program import CERTAIN, GroundProgram
 
 
 @dataclass(frozen=True)
@@ -37,8 +30,13 @@ def conditional_probabilities(
     queries: dict[str, int | None],
     evidence: list[Observation],
     knowledge: str = "bdd",
+    portfolio: Portfolio = DEFAULT_PORTFOLIO,
 ) -> dict[str, float]:
-    """P(query | evidence) for each named query literal (None: no proof, so 0)."""
+    """P(query | evidence) for each named query literal (None: no proof, so 0).
+
+    Each part's circuit is compiled with ``portfolio``'s plain attempts: it
+    is evaluated once, for its own evidence and queries only.
+    """
     evidence_lits = _evidence_literals(evidence)
     roots = [abs(lit) for lit in list(queries.values()) + evidence_lits if lit]
     nodes = program.relevant_nodes(roots)
@@ -58,119 +56,13 @@ def conditional_probabilities(
         ev = tuple(part_evidence.get(part, ()))
         named = part_queries.get(part, {})
         roots_by_name = {"evidence": ev} | {f"q:{n}": (lit, *ev) for n, lit in named.items()}
-        circuit = compile_part(program, parts[part], roots_by_name, knowledge)
+        circuit = portfolio.compile(program, parts[part], roots_by_name, knowledge)
         z = circuit.wmc("evidence")
         if z <= 0.0:
             raise InconsistentEvidenceError(_inconsistency(evidence, ev))
         for name in named:
             results[name] = min(1.0, max(0.0, circuit.wmc(f"q:{name}") / z))
     return {name: results[name] for name in queries}
-
-
-ATTEMPTS = (("deepest", None),)
-"""Variable orders to try for a query, each under a node budget (None: no limit).
-
-The deepest order of :mod:`doorlog.kc.orders` now compiles every benchmark
-family best (grid 5: 676k nodes built, where discovery order did not finish
-in 100 s; smokers 22: 25k final nodes against 135k), so a plain query no
-longer pays for failed attempts under budgets: they cost grid 5 seven
-seconds before the one that fits.
-"""
-
-PROBE_ATTEMPTS = (("deepest", 50_000), ("discovery", 50_000), ("zipper", 50_000)) + ATTEMPTS
-"""The attempts for circuits with observed atoms, which are evaluated many times
-(learning, batched queries): every order first gets a small budget, since the
-right one can be 1000x smaller (noisy-or effects of shared causes: about 1,200
-nodes in discovery or zipper order against over a million deepest-first)."""
-
-
-def compile_part(program: GroundProgram, nodes: list[int], roots: dict[str, tuple[int, ...]],
-                 knowledge: str, observed: tuple[int, ...] = (),
-                 prefer: str | None = None) -> Circuit:
-    """Compile the formula of ``nodes``, trying variable orders under node budgets.
-
-    ``prefer`` (an order that suited a similar formula) is tried first; the
-    circuit's ``order`` says which order it was built with.
-    """
-    if knowledge != "bdd":  # the order portfolio is a BDD matter: one attempt, no budget
-        attempts: tuple = (("deepest", None),)
-    else:
-        attempts = (((prefer, PREFERRED_BUDGET),) if prefer else ()) + (
-            PROBE_ATTEMPTS if observed else ATTEMPTS)
-    for order, limit in attempts:
-        try:
-            circuit = compile(formula_for(program, nodes, roots, order, observed), knowledge,
-                              limit)
-        except NodeLimitExceeded:
-            continue
-        circuit.order = order
-        return circuit
-    raise AssertionError("the last attempt has no node limit")
-
-
-PREFERRED_BUDGET = 300_000
-
-
-REUSED_CIRCUITS = 16
-"""Compiled circuits kept for reuse (the least recently used is dropped first)."""
-
-_CIRCUITS: OrderedDict[tuple, tuple[Circuit, tuple]] = OrderedDict()
-"""(compiler, structure of the formula in discovery order) -> the circuit, and
-the structure of the formula it was compiled from (in its own order)."""
-
-
-def compile_reused(program: GroundProgram, nodes: list[int], roots: dict[str, tuple[int, ...]],
-                   knowledge: str, observed: tuple[int, ...] = (),
-                   prefer: str | None = None) -> Circuit:
-    """``compile_part``, reusing the circuit of an earlier formula of the same structure.
-
-    A circuit answers counts for any weights, so programs that differ only in
-    their probabilities (a theory at other parameter values: each split of an
-    experiment, the learnt and the smoothed model) need one compilation.  The
-    copy gets this program's formula, built in the order the circuit was
-    compiled in (and checked to have the circuit's structure in that order
-    too), so its weights are this program's.  ``prefer`` (an order to try
-    first, see ``compile_part``) only matters for a first compilation.
-    """
-    key = (knowledge, _structure(formula_for(program, nodes, roots, "discovery", observed),
-                                 nodes))
-    if key in _CIRCUITS:
-        _CIRCUITS.move_to_end(key)
-        cached, compiled = _CIRCUITS[key]
-        formula = formula_for(program, nodes, roots, cached.order, observed)
-        if _structure(formula, nodes) == compiled:
-            circuit = copy.copy(cached)
-            circuit.flat = cached.flat  # the evaluation arrays, built once for every copy
-            circuit.formula = formula
-            return circuit
-    circuit = compile_part(program, nodes, roots, knowledge, observed, prefer)
-    _CIRCUITS[key] = circuit, _structure(circuit.formula, nodes)
-    if len(_CIRCUITS) > REUSED_CIRCUITS:
-        _CIRCUITS.popitem(last=False)
-    return circuit
-
-
-def forget_compiled_circuits() -> None:
-    """Drop the circuits :func:`compile_reused` keeps, and the memory their BDDs hold."""
-    _CIRCUITS.clear()
-
-
-def _structure(formula: Formula, nodes: list[int]) -> tuple:
-    """Everything of a formula a circuit depends on (not its weights), with each
-    node numbered by its place in ``nodes``: programs ground in another order
-    (examples met in another order) have the same structure."""
-    place = {node: i + 1 for i, node in enumerate(nodes)}
-
-    def renumbered(lits) -> tuple[int, ...]:
-        return tuple(place[lit] if lit > 0 else -place[-lit] for lit in lits)
-
-    return (tuple(label[0] if isinstance(label, tuple) else label for label in formula.labels),
-            tuple((place[node], var) for node, var in formula.variable_of.items()),
-            tuple((place[atom], tuple(map(renumbered, bodies)))
-                  for atom, bodies in formula.definitions.items()),
-            tuple(map(tuple, formula.groups)),
-            tuple((name, renumbered(lits)) for name, lits in formula.roots.items()),
-            tuple((var, renumbered((lit,))) for var, lit in formula.indicators))
 
 
 def _evidence_literals(evidence: list[Observation]) -> list[int]:

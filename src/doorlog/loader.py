@@ -23,17 +23,20 @@ def load_text(db: ClauseDB, text: str, file: str | None, folder: Path | None) ->
 
 
 def load_file(db: ClauseDB, path: Path, location: Location | None = None,
-              main: bool = True) -> None:
+              main: bool = True) -> str | None:
     """Load a program file once (later loads of the same file are no-ops).
 
     Positions in the main file are plain ``L:C``, as ProbLog writes them;
-    positions in consulted files also name the file.
+    positions in consulted files also name the file.  Returns the file's
+    text, or None if it was loaded before.
     """
     path = path.resolve()
     if path in db.loaded:
-        return
+        return None
     db.loaded.add(path)
-    load_text(db, read_source(path, location), None if main else str(path), path.parent)
+    text = read_source(path, location)
+    load_text(db, text, None if main else str(path), path.parent)
+    return text
 
 
 def load_clauses(db: ClauseDB, clauses: list[Term_], folder: Path | None) -> None:

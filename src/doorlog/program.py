@@ -12,6 +12,8 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
+from doorlog.compilation.cache import CircuitCache
+from doorlog.compilation.portfolio import DEFAULT_PORTFOLIO, Portfolio
 from doorlog.errors import DoorlogError, NonGroundQuery
 from doorlog.grounding.clausedb import ClauseDB
 from doorlog.grounding.engine import Grounder
@@ -21,48 +23,59 @@ from doorlog.loader import load_file, load_text
 from doorlog.parser import parse_term
 from doorlog.terms import Term, Term_, Var, is_ground
 
-QueryLike = str | Term
+AtomLike = str | Term
+"""An atom given by its text (parsed) or as a term."""
 EVIDENCE_VALUES = {"true": True, "false": False}
 
 
 class Program:
-    """A parsed and loaded ProbLog program, ready to answer queries."""
+    """A parsed and loaded ProbLog program, ready to answer queries.
 
-    def __init__(self, db: ClauseDB, name: str = "<string>"):
+    ``text`` is the program's own source (None if it was built from a clause
+    database); ``circuits`` keeps the circuits its batches and learning runs
+    compile, for reuse by later ones of the same structure.
+    """
+
+    def __init__(self, db: ClauseDB, name: str = "<string>", text: str | None = None):
         self.db = db
         self.name = name
+        self.text = text
+        self.circuits = CircuitCache()
 
     @classmethod
     def from_string(cls, text: str, folder: str | Path | None = None,
                     name: str | None = None) -> Program:
         db = ClauseDB()
         load_text(db, text, name, Path(folder) if folder else None)
-        return cls(db, name or "<string>")
+        return cls(db, name or "<string>", text)
 
     @classmethod
     def from_file(cls, path: str | Path) -> Program:
         db = ClauseDB()
-        load_file(db, Path(path))
-        return cls(db, str(path))
+        text = load_file(db, Path(path))
+        return cls(db, str(path), text)
 
     def query(
         self,
-        queries: Iterable[QueryLike] | None = None,
-        evidence: Mapping[QueryLike, bool] | None = None,
+        queries: Iterable[AtomLike] | None = None,
+        evidence: Mapping[AtomLike, bool] | None = None,
         knowledge: str = "bdd",
         limits: GroundingLimits | None = None,
+        portfolio: Portfolio = DEFAULT_PORTFOLIO,
     ) -> dict[str, float]:
         """P(query | evidence) for every ground answer of every query.
 
         ``queries`` defaults to the program's ``query/1`` facts; ``evidence``
         adds to its ``evidence/1,2`` facts.  Keys are atoms as ProbLog prints them.
+        ``portfolio`` says which variable orders to compile with (see
+        :mod:`doorlog.compilation.portfolio`).
         """
         grounder = Grounder(self.db, limits)
         observed = self._program_evidence(grounder) + [
-            (_as_term(atom), bool(value)) for atom, value in (evidence or {}).items()]
+            (as_term(atom), bool(value)) for atom, value in (evidence or {}).items()]
         observations = [_observe(grounder, atom, value) for atom, value in observed]
         terms = self._program_queries(grounder) if queries is None else [
-            _as_term(q) for q in queries]
+            as_term(q) for q in queries]
         answers = [_query_answers(grounder, term) for term in terms]
         grounder.program.check_groups()
         evidence_lits = [o.literal if o.value else -o.literal for o in observations if o.literal]
@@ -72,7 +85,8 @@ class Program:
         literals: dict[str, int | None] = {}
         for term, found in zip(terms, answers, strict=True):
             literals.update(_open_query_filter(term, found, dropped))
-        return conditional_probabilities(grounder.program, literals, observations, knowledge)
+        return conditional_probabilities(grounder.program, literals, observations, knowledge,
+                                         portfolio)
 
     def _program_queries(self, grounder: Grounder) -> list[Term_]:
         if ("query", 1) not in self.db:
@@ -97,8 +111,9 @@ class Program:
         return found
 
 
-def _as_term(query: QueryLike) -> Term_:
-    return parse_term(query) if isinstance(query, str) else query
+def as_term(atom: AtomLike) -> Term_:
+    """The term of an atom given as text or as a term."""
+    return parse_term(atom) if isinstance(atom, str) else atom
 
 
 def _observe(grounder: Grounder, atom: Term_, value: bool) -> Observation:

@@ -35,7 +35,7 @@ import numpy as np
 from doorlog.door.baselines import MajorityClassifier, expected_random_accuracy
 from doorlog.door.data import ACTION_POINTS, ACTIONS, Door
 from doorlog.door.features import FEATURE_VALUES, Thresholds, discretise
-from doorlog.door.model import DoorModel, theory_path
+from doorlog.door.model import DoorModel, TheoryCache, theory_path
 from doorlog.door.tree import DecisionTree
 from doorlog.errors import DoorlogError
 from doorlog.lfi.parameters import find_parameters
@@ -249,6 +249,7 @@ def run_experiment(doors: Sequence[Door], *, splits: int = 5, seed: int = 0,
     chosen = paper_splits(doors, splits, train_size, test_size, seed)
     by_id = {door.id: door for door in doors}
     thresholds = thresholds or Thresholds()
+    theories = TheoryCache()  # every split's model reweights the same compiled theory
     results = []
     for name in methods:
         clock = time.perf_counter()
@@ -258,7 +259,7 @@ def run_experiment(doors: Sequence[Door], *, splits: int = 5, seed: int = 0,
         for split in chosen:
             train = [by_id[i] for i in split.train]
             test = [by_id[i] for i in split.test]
-            _run_split(name, result, train, test, thresholds, seed)
+            _run_split(name, result, train, test, thresholds, seed, theories)
             if progress is not None:
                 progress(name, split.number)
         result.seconds = time.perf_counter() - clock
@@ -267,7 +268,7 @@ def run_experiment(doors: Sequence[Door], *, splits: int = 5, seed: int = 0,
 
 
 def _run_split(name: str, result: MethodResult, train: list[Door], test: list[Door],
-               thresholds: Thresholds, seed: int) -> None:
+               thresholds: Thresholds, seed: int, theories: TheoryCache) -> None:
     true_actions = [d.action for d in test]
     true_points = [d.action_point for d in test]
     if name == "random":
@@ -282,7 +283,8 @@ def _run_split(name: str, result: MethodResult, train: list[Door], test: list[Do
     elif name == "j48":
         actions, points = _tree(train, test, thresholds)
     else:
-        actions, points = _relational(name, result.remedies, train, test, thresholds, seed)
+        actions, points = _relational(name, result.remedies, train, test, thresholds, seed,
+                                      theories)
     result.action.add(true_actions, actions)
     result.point.add(true_points, points)
 
@@ -318,8 +320,8 @@ def _tree(train: list[Door], test: list[Door], thresholds: Thresholds):
 
 
 def _relational(theory: str, remedies: Remedies, train: list[Door], test: list[Door],
-                thresholds: Thresholds, seed: int):
-    model = DoorModel(theory, thresholds=thresholds, seed=seed).fit(train)
+                thresholds: Thresholds, seed: int, theories: TheoryCache):
+    model = DoorModel(theory, thresholds=thresholds, seed=seed, theories=theories).fit(train)
     predictions = model.predict_doors(test)
     remedies.training_repaired += len(model.summary.repaired)
     impossible = model.impossible_unsmoothed(test)

@@ -7,8 +7,9 @@ theory's ``t(_)`` parameters from the labelled training doors
 (:func:`doorlog.lfi.learn`), and a test door's MAP action and then its MAP
 action point *for that action* come from exact inference.  Prediction answers
 every door in one batched pass (:class:`doorlog.batch.BatchQuery`).  The
-circuits do not depend on the doors or the learnt values, so a process
-grounds and compiles each theory's once and every fit only reweights them.
+circuits do not depend on the doors or the learnt values, so a model's
+:class:`TheoryCache` grounds and compiles each theory's once and every fit
+only reweights them.
 
 Two remedies keep every door answerable; both are counted, never silent:
 
@@ -136,7 +137,7 @@ class DoorModel:
     def __init__(self, theory: str | pathlib.Path = "door", *,
                  thresholds: Thresholds | None = None, pseudo_count: float = PSEUDO_COUNT,
                  max_iter: int = 1000, min_improvement: float = 1e-10, seed: int = 0,
-                 knowledge: str = "bdd"):
+                 knowledge: str = "bdd", theories: TheoryCache | None = None):
         if pseudo_count < 0:
             raise ValueError(f"pseudo_count must be >= 0, got {pseudo_count}")
         self.theory = theory
@@ -146,6 +147,8 @@ class DoorModel:
         self.min_improvement = min_improvement
         self.seed = seed
         self.knowledge = knowledge
+        self.theories = TheoryCache() if theories is None else theories
+        """The theories this model has built (shared with the models given the same)."""
         self.program_text: str | None = None
         self.weights: dict[str, float] = {}
         """The learnt, smoothed parameters by clause (``fit`` only)."""
@@ -162,7 +165,7 @@ class DoorModel:
             raise DoorlogError("No training doors to learn from")
         path = theory_path(self.theory)
         source = path.read_text(encoding="utf-8")
-        theory = _theory(path, source, self.seed, self.knowledge)
+        theory = self.theories.theory(path, source, self.seed, self.knowledge)
         program = theory.program
         examples = [dict(evidence_atoms(d, self.thresholds, with_labels=True)) for d in doors]
         examples, repaired = _repair_training(theory.counts.batch, doors, examples)
@@ -375,8 +378,8 @@ class _LearntCounts:
 @dataclass(frozen=True)
 class _Theory:
     """A theory, parsed, and its queries ground and compiled at EM's start
-    values.  They do not depend on the doors, so a process builds them once per
-    theory, and a fit reweights them instead of parsing, grounding and
+    values.  They do not depend on the doors, so a :class:`TheoryCache` builds
+    them once per theory, and a fit reweights them instead of parsing, grounding and
     compiling its learnt and smoothed programs."""
 
     program: Program
@@ -386,19 +389,25 @@ class _Theory:
     """Reweighted, the smoothed model's predictions."""
 
 
-_THEORIES: dict[tuple[str, int, str], _Theory] = {}
-"""By (theory text, seed, knowledge compiler)."""
+class TheoryCache:
+    """Theories ground and compiled, by (theory text, seed, knowledge compiler).
 
+    Each :class:`DoorModel` has its own by default; models given one cache
+    (the splits of an experiment) build each theory once between them.
+    """
 
-def _theory(path: pathlib.Path, source: str, seed: int, knowledge: str) -> _Theory:
-    key = (source, seed, knowledge)
-    if key not in _THEORIES:
-        program = Program.from_file(path)
-        parameters = list(find_parameters(program.db, seed)[0].values())
-        counts = _LearntCounts(source, parameters, knowledge)
-        _THEORIES[key] = _Theory(program, counts, _predict_batch(
-            program, knowledge, counts.batch.circuit.order, _values(parameters)))
-    return _THEORIES[key]
+    def __init__(self) -> None:
+        self._theories: dict[tuple[str, int, str], _Theory] = {}
+
+    def theory(self, path: pathlib.Path, source: str, seed: int, knowledge: str) -> _Theory:
+        key = (source, seed, knowledge)
+        if key not in self._theories:
+            program = Program.from_file(path)
+            parameters = list(find_parameters(program.db, seed)[0].values())
+            counts = _LearntCounts(source, parameters, knowledge)
+            self._theories[key] = _Theory(program, counts, _predict_batch(
+                program, knowledge, counts.batch.circuit.order, _values(parameters)))
+        return self._theories[key]
 
 
 def _predict_batch(program: Program, knowledge: str, prefer: str | None = None,

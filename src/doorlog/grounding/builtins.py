@@ -17,7 +17,7 @@ from collections.abc import Callable, Iterable, Iterator
 
 from doorlog.errors import CallModeError, InvalidArgumentType
 from doorlog.grounding import arithmetic
-from doorlog.grounding.order import compare_terms, sort_terms
+from doorlog.grounding.standard_order import compare_terms, sort_terms
 from doorlog.grounding.unify import Bindings, rename, unify
 from doorlog.terms import (
     NIL,

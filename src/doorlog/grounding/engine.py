@@ -35,7 +35,7 @@ from doorlog.errors import (
 from doorlog.grounding.arithmetic import evaluate
 from doorlog.grounding.builtins import BUILTINS
 from doorlog.grounding.clausedb import Clause, ClauseDB, Kind, is_learnable
-from doorlog.grounding.ground_program import GroundProgram
+from doorlog.grounding.ground_program import CERTAIN, GroundProgram
 from doorlog.grounding.tables import Frame, GroundingLimits, Mode, Status, Table
 from doorlog.grounding.unify import Bindings, rename, substitute, unify, variant_key
 from doorlog.terms import NIL, Number, Term, Term_, Var, is_ground, list_items, make_list
@@ -194,7 +194,8 @@ class Grounder:
         if table.final is not None:
             return table.final
         certain = self.program.is_certain
-        answers = [(term, 0 if certain(node) else node) for term, node in table.answers.values()]
+        answers = [(term, CERTAIN if certain(node) else node)
+                   for term, node in table.answers.values()]
         if table.status is Status.COMPLETE:
             table.final = answers
         return answers

@@ -23,11 +23,18 @@ meaning is the least model in every possible world.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from doorlog.errors import InvalidValue, Location
 
+if TYPE_CHECKING:
+    from doorlog.grounding.clausedb import Clause
+
 TRUE: tuple[int, ...] = ()
 """The empty conjunction."""
+
+CERTAIN = 0
+"""The literal the grounder gives an atom true in every world (no node stands for it)."""
 
 PROBABILITY_SLACK = 1e-9
 """How far an annotated disjunction may sum above 1 before it is rejected (float noise)."""
@@ -42,7 +49,7 @@ class Choice:
     """What it stands for (a ground fact, or an AD head), for messages and output."""
     group: int | None = None
     """Index of its ``ChoiceGroup`` if it is the head of an annotated disjunction."""
-    source: object = None
+    source: Clause | None = None
     """The clause it comes from: the learner uses this to tie parameters."""
 
 
@@ -70,13 +77,28 @@ class GroundProgram:
         self._atoms: dict[object, int] = {}
         self._next_id = 1
 
+    def extended(self) -> GroundProgram:
+        """A copy to add atoms to, leaving this program as it is.
+
+        The copy has its own atom tables and shares the choices and groups,
+        so add atoms (and bodies of the new atoms) to it, not choices.
+        """
+        copy = GroundProgram()
+        copy.choices = self.choices
+        copy.groups = self.groups
+        copy.bodies = dict(self.bodies)
+        copy.atom_labels = dict(self.atom_labels)
+        copy._atoms = dict(self._atoms)
+        copy._next_id = self._next_id
+        return copy
+
     def _new_id(self) -> int:
         node = self._next_id
         self._next_id += 1
         return node
 
     def add_choice(self, probability: float, label: object, group: int | None = None,
-                   source: object = None) -> int:
+                   source: Clause | None = None) -> int:
         node = self._new_id()
         self.choices[node] = Choice(probability, label, group, source)
         if group is not None:

@@ -14,7 +14,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, ClassVar
 
 from doorlog.errors import DoorlogError
 from doorlog.kc.formula import Formula
@@ -34,13 +34,29 @@ class CircuitSize:
     edges: int
 
 
-class Circuit(ABC):
-    """A compiled formula: weighted model counts of its named roots."""
+class NodeLimitExceeded(Exception):
+    """A compilation grew past its node limit; the caller may retry another way."""
 
-    def __init__(self, formula: Formula):
+
+class Circuit(ABC):
+    """A compiled formula: weighted model counts of its named roots.
+
+    A subclass compiles in ``__init__(formula, node_limit)`` and raises
+    :class:`NodeLimitExceeded` once it holds more than ``node_limit`` nodes.
+    """
+
+    order_sensitive: ClassVar[bool] = False
+    """Whether the circuit's size depends on the formula's variable order
+    enough that trying several orders under node budgets pays (see
+    :mod:`doorlog.compilation.portfolio`)."""
+
+    def __init__(self, formula: Formula, node_limit: int | None = None):
         self.formula = formula
-        self.order: str | None = None
-        """The variable order it was compiled with, if the caller recorded it."""
+
+    @property
+    def order(self) -> str | None:
+        """The variable order it was compiled in (its formula's)."""
+        return self.formula.order
 
     @property
     def roots(self) -> list[str]:
@@ -82,34 +98,26 @@ class Circuit(ABC):
         """(ln count, P(variable | root)) per row; see :meth:`FlatCircuit.marginals_batch`."""
         return self.flat.marginals_batch(w_true, w_false, root)
 
-    def marginals(self, root: str, weights: Weights | None = None) -> tuple[float, list[float]]:
-        """The count of ``root`` and P(variable true | root) for every variable."""
-        import numpy as np
 
-        w = np.array(weights or self.formula.weights, dtype=float).reshape(-1, 2)
-        log_z, marginals = self.marginals_batch(w[None, :, 1], w[None, :, 0], root)
-        return float(np.exp(log_z[0])), marginals[0].tolist()
-
-
-COMPILER_MODULES = {"bdd": "doorlog.kc.bdd_compiler", "ddnnf": "doorlog.kc.ddnnf"}
-"""``--knowledge`` name -> the module whose class registers under it (imported on use)."""
-
-COMPILERS: dict[str, type[Circuit]] = {}
-
-
-def register(name: str):
-    """Class decorator adding a compiler under a ``--knowledge`` name."""
-
-    def decorate(cls: type[Circuit]) -> type[Circuit]:
-        COMPILERS[name] = cls
-        return cls
-
-    return decorate
+COMPILERS = {"bdd": ("doorlog.kc.bdd_compiler", "BDDCircuit"),
+             "ddnnf": ("doorlog.kc.ddnnf", "DDNNFCircuit")}
+"""``--knowledge`` name -> (module, class) of its circuit, imported on first use:
+a plain query with the default compiler never loads the other one."""
 
 
 def compilers() -> list[str]:
     """The names of the knowledge compilers."""
-    return sorted(COMPILER_MODULES)
+    return sorted(COMPILERS)
+
+
+def compiler(knowledge: str) -> type[Circuit]:
+    """The circuit class of a knowledge compiler, by name."""
+    if knowledge not in COMPILERS:
+        raise DoorlogError(f"Unknown knowledge compiler {knowledge!r}; "
+                           f"choose from {', '.join(compilers())}")
+    module, name = COMPILERS[knowledge]
+    cls: type[Circuit] = getattr(importlib.import_module(module), name)
+    return cls
 
 
 def compile(formula: Formula, knowledge: str = "bdd",  # noqa: A001
@@ -117,10 +125,6 @@ def compile(formula: Formula, knowledge: str = "bdd",  # noqa: A001
     """Compile ``formula`` with the named compiler (``bdd`` or ``ddnnf``).
 
     With ``node_limit`` a compilation that grows past that many nodes raises
-    ``NodeLimitExceeded``, so that the caller can retry with another order.
+    :class:`NodeLimitExceeded`, so that the caller can retry another way.
     """
-    if knowledge not in COMPILER_MODULES:
-        raise DoorlogError(f"Unknown knowledge compiler {knowledge!r}; "
-                           f"choose from {', '.join(compilers())}")
-    importlib.import_module(COMPILER_MODULES[knowledge])
-    return COMPILERS[knowledge](formula, node_limit)
+    return compiler(knowledge)(formula, node_limit)

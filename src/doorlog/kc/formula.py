@@ -1,42 +1,47 @@
-"""The propositional view of (one independent part of) a ground program.
+"""The propositional input of every knowledge compiler.
 
-A ``Formula`` is what every knowledge compiler takes: numbered Boolean
-variables with weights, atom definitions (possibly cyclic), exactly-one
-constraints for annotated disjunctions, and named roots.  Variables are
-numbered in one of the orders of :mod:`doorlog.kc.orders`.
+A ``Formula`` is plain data: numbered Boolean variables with weights, atom
+definitions over them (possibly cyclic, positively only), exactly-one
+constraints, indicator equivalences and named roots.  Compilers know nothing
+of where it comes from; :mod:`doorlog.compilation.translate` builds one from
+(an independent part of) a ground program, and tests write them by hand.
 
-Annotated disjunctions use ProbLog's encoding: head i is a variable with
-weight (1, p_i), a "none" variable weighs (1, 1 - sum p_i) when the heads reached
-sum to less than 1, and exactly one variable of the group is true.  Independent
-facts weigh (1 - p, p).
+Literals are node ids, negative for negation.  A node is a variable (it is
+in ``variable_of``), an atom (it is in ``definitions``), or false.  The
+variable numbering is the variable order the compilers follow.
+
+>>> f = Formula()
+>>> x = f.add_variable((0.7, 0.3), "rain")
+>>> f.variable_of[1] = x
+>>> f.definitions[2] = [(1,)]          # atom 2 :- node 1
+>>> f.roots["wet"] = (2,)
+>>> f.variable_count, f.labels
+(1, ['rain'])
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from doorlog.grounding.ground_program import GroundProgram
-from doorlog.kc.orders import breadth_first, choice_order
-
 Body = tuple[int, ...]
-NO_REMAINDER = 1e-12
-"""An AD whose reached heads sum to within this of 1 gets no "none" variable."""
 
 
 @dataclass
 class Formula:
     """Weighted Boolean variables, atom definitions over them, and named roots.
 
-    Literals in ``definitions`` and ``roots`` are ground-program node ids
-    (negative for negation); ``variable_of`` maps choice nodes to variables.
+    Invariant: ``weights`` and ``labels`` have one entry per variable, and
+    every variable in ``variable_of``, ``groups`` and ``indicators`` is below
+    ``variable_count``.
     """
 
     weights: list[tuple[float, float]] = field(default_factory=list)
     """Per variable: (weight when false, weight when true)."""
     labels: list[object] = field(default_factory=list)
+    """Per variable, what it stands for; compilers only print it (``str``)."""
     variable_of: dict[int, int] = field(default_factory=dict)
     definitions: dict[int, list[Body]] = field(default_factory=dict)
-    """Per atom node: its bodies (a disjunction of conjunctions)."""
+    """Per atom node: its bodies (a disjunction of conjunctions of literals)."""
     groups: list[list[int]] = field(default_factory=list)
     """Exactly-one constraints, as lists of variables."""
     roots: dict[str, Body] = field(default_factory=dict)
@@ -46,67 +51,16 @@ class Formula:
 
     Weighting an indicator (0, 1), (1, 0) or (1, 1) conditions on the atom
     being true, false or unobserved, so one circuit serves every example that
-    observes the same atoms (see :mod:`doorlog.lfi`)."""
+    observes the same atoms (see :mod:`doorlog.lfi.groups`)."""
+    order: str | None = None
+    """The name of the variable order the numbering follows, if its builder gave one."""
 
     @property
     def variable_count(self) -> int:
         return len(self.weights)
 
     def add_variable(self, weight: tuple[float, float], label: object) -> int:
+        """Append a variable (the next in the order) and return its number."""
         self.weights.append(weight)
         self.labels.append(label)
         return len(self.weights) - 1
-
-
-def formula_for(program: GroundProgram, nodes: list[int], roots: dict[str, Body],
-                order: str = "deepest", observed: tuple[int, ...] = ()) -> Formula:
-    """The formula over ``nodes`` (closed under dependencies, in depth-first order).
-
-    The variable order (see :mod:`doorlog.kc.orders`) starts from the
-    observed atoms if there are any (they carry the structure; other roots
-    then only add to it), else from the roots.  Each ``observed`` literal
-    gets an indicator variable, placed right after the last variable its
-    definition depends on, where the BDD of the equivalence stays narrow.
-    """
-    formula = Formula(roots=dict(roots))
-    for node in nodes:
-        if node not in program.choices:
-            formula.definitions[node] = list(program.bodies[node])
-    starts = [abs(lit) for lit in observed] or [
-        abs(lit) for lits in roots.values() for lit in lits]
-    choices = choice_order(program, nodes, starts, order)
-    position = {node: i for i, node in enumerate(choices)}
-    after: dict[int, list[int]] = {}
-    for lit in observed:
-        cone = [position[n] for n in breadth_first(program, [abs(lit)]) if n in position]
-        after.setdefault(max(cone, default=-1), []).append(lit)
-    for atom in after.get(-1, []):
-        _add_indicator(formula, atom)
-    for i, node in enumerate(choices):
-        if node not in formula.variable_of:
-            _add_choice(formula, program, node)
-        for atom in after.get(i, []):
-            _add_indicator(formula, atom)
-    return formula
-
-
-def _add_indicator(formula: Formula, lit: int) -> None:
-    formula.indicators.append((formula.add_variable((1.0, 1.0), ("observed", lit)), lit))
-
-
-def _add_choice(formula: Formula, program: GroundProgram, node: int) -> None:
-    choice = program.choices[node]
-    if choice.group is None:
-        p = choice.probability
-        formula.variable_of[node] = formula.add_variable((1.0 - p, p), choice.label)
-        return
-    group = program.groups[choice.group]
-    members = []
-    for member in group.members:
-        weight = (1.0, program.choices[member].probability)
-        formula.variable_of[member] = formula.add_variable(weight, program.choices[member].label)
-        members.append(formula.variable_of[member])
-    remainder = group.remainder(program.choices)
-    if remainder > NO_REMAINDER:
-        members.append(formula.add_variable((1.0, remainder), ("none", choice.group)))
-    formula.groups.append(members)

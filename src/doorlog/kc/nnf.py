@@ -24,6 +24,8 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
 
+from doorlog.kc.bdd.walk import dot_escape
+
 LIT_TRUE, LIT_FALSE, AND, OR = 0, 1, 2, 3
 """Node kinds: a positive literal, a negative literal, a conjunction, a disjunction."""
 
@@ -108,14 +110,10 @@ class NNF:
             else:
                 label = ("∧" if kind == AND else "∨") if self.children[node] else (
                     "⊤" if kind == AND else "⊥")
-            lines.append(f'  n{node} [label="{_escape(label)}"];')
+            lines.append(f'  n{node} [label="{dot_escape(label)}"];')
             lines.extend(f"  n{node} -> n{child};" for child in self.children[node])
         for name, node in roots.items():
-            lines.append(f'  "{_escape(name)}" [shape=box];')
-            lines.append(f'  "{_escape(name)}" -> n{node};')
+            lines.append(f'  "{dot_escape(name)}" [shape=box];')
+            lines.append(f'  "{dot_escape(name)}" -> n{node};')
         lines.append("}")
         return "\n".join(lines) + "\n"
-
-
-def _escape(text: str) -> str:
-    return text.replace("\\", "\\\\").replace('"', '\\"')

@@ -19,14 +19,16 @@ probabilities.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from doorlog.compilation.cache import CircuitCache
+from doorlog.compilation.translate import ChoiceVariable, NoneVariable, ObservedVariable
 from doorlog.grounding.clausedb import Kind
 from doorlog.grounding.ground_program import GroundProgram
-from doorlog.inference import compile_reused
 from doorlog.kc.circuit import Circuit
 from doorlog.lfi.parameters import Disjunction, Parameter
 
@@ -61,13 +63,18 @@ class _Variable:
 
 
 class ExampleGroup:
-    """The examples observing one set of atoms: one circuit, one row per distinct example."""
+    """The examples observing one set of atoms: one circuit, one row per distinct example.
+
+    The group adds an auxiliary atom per learnable body to its own extension
+    of the shared ground program (:meth:`GroundProgram.extended`), so groups
+    never see each other's atoms.
+    """
 
     def __init__(self, program: GroundProgram, literals: tuple[int, ...],
                  rows: np.ndarray, multiplicity: np.ndarray, names: list[list[str]],
-                 parameters: Mapping[int, Parameter], knowledge: str,
+                 parameters: Mapping[int, Parameter], knowledge: str, cache: CircuitCache,
                  prefer: str | None = None):
-        self.program = program
+        self.program = program.extended()
         self.rows = rows
         """(distinct examples, observed atoms): 1 true, 0 false, -1 not observed."""
         self.multiplicity = multiplicity
@@ -75,9 +82,9 @@ class ExampleGroup:
         self.parameters = parameters
         bodies = self._body_literals(literals)
         probes = tuple(dict.fromkeys(lit for lit in bodies.values() if lit not in literals))
-        nodes = program.relevant_nodes([abs(lit) for lit in literals + probes])
-        self.circuit: Circuit = compile_reused(program, nodes, {"evidence": ()}, knowledge,
-                                               literals + probes, prefer)
+        nodes = self.program.relevant_nodes([abs(lit) for lit in literals + probes])
+        self.circuit: Circuit = cache.compile(self.program, nodes, {"evidence": ()}, knowledge,
+                                              literals + probes, prefer)
         self._plan = self._weight_plan(literals, bodies)
         self._root = self.circuit.flat.roots["evidence"]
         self._literals = literals
@@ -152,20 +159,20 @@ class ExampleGroup:
         column = {lit: j for j, lit in enumerate(literals)}
         indicator = {lit: var for var, lit in formula.indicators}
         body_var = {key: indicator[lit] for key, lit in bodies.items()}
-        choice_of = {var: node for node, var in formula.variable_of.items()}
         plan = []
-        for var, label in enumerate(formula.labels):
-            if isinstance(label, tuple) and label[0] == "observed":
-                plan.append(_Variable(column=column.get(label[1]), indicator=True))
-            elif isinstance(label, tuple) and label[0] == "none":
-                plan.append(_Variable(none_of=label[1], in_group=True,
-                                      body=body_var.get(("group", label[1]))))
+        for label in formula.labels:
+            if isinstance(label, ObservedVariable):
+                plan.append(_Variable(column=column.get(label.literal), indicator=True))
+            elif isinstance(label, NoneVariable):
+                plan.append(_Variable(none_of=label.group, in_group=True,
+                                      body=body_var.get(("group", label.group))))
             else:
-                node = choice_of[var]
-                choice = self.program.choices[node]
+                assert isinstance(label, ChoiceVariable)
+                choice = self.program.choices[label.node]
                 index = choice.source.index if choice.source is not None else None
-                key = ("group", choice.group) if choice.group is not None else ("choice", node)
-                plan.append(_Variable(node, index if index in self.parameters else None,
+                key = (("group", choice.group) if choice.group is not None
+                       else ("choice", label.node))
+                plan.append(_Variable(label.node, index if index in self.parameters else None,
                                       choice.group is not None, body=body_var.get(key)))
         return plan
 
@@ -197,13 +204,14 @@ class ExampleGroup:
         with np.errstate(divide="ignore"):
             return np.log(w1), np.log(w0)
 
-    def expectations(self, counts: Counts, disjunctions: Mapping[int, Disjunction]) -> list[str]:
-        """Add this group's expected counts; return the names of impossible examples."""
+    def expectations(self, counts: Counts,
+                     disjunctions: Mapping[int, Disjunction]) -> np.ndarray | None:
+        """Add this group's expected counts; or, if some rows are impossible under
+        the current parameters, add nothing and return which (a boolean mask)."""
         log_z, marginals = self.circuit.flat.log_marginals(*self.log_weights(), self._root)
         impossible = ~np.isfinite(log_z)
         if impossible.any():
-            self._impossible = impossible
-            return [name for i in np.flatnonzero(impossible) for name in self.names[i]]
+            return impossible
         weight = self.multiplicity
         counts.log_likelihood += float(weight @ log_z)
         for var, item in enumerate(self._plan):
@@ -223,14 +231,22 @@ class ExampleGroup:
                 counts.add(item.parameter, hits, support)
             else:
                 self._share_none(counts, item.none_of, hits, p, disjunctions)
-        return []
+        return None
 
-    def drop_impossible(self) -> None:
-        """Leave out the rows the last E-step found impossible."""
-        keep = ~self._impossible
-        self.rows, self.multiplicity = self.rows[keep], self.multiplicity[keep]
-        self._counted = self._counted[keep]
-        self.names = [names for names, k in zip(self.names, keep, strict=True) if k]
+    def impossible_names(self, rows: np.ndarray) -> list[str]:
+        """The names of the examples of the rows in a mask."""
+        return [name for i in np.flatnonzero(rows) for name in self.names[i]]
+
+    def without(self, rows: np.ndarray) -> ExampleGroup | None:
+        """This group without the rows in a mask (None if no row is left)."""
+        keep = ~rows
+        if not keep.any():
+            return None
+        group = copy.copy(self)
+        group.rows, group.multiplicity = self.rows[keep], self.multiplicity[keep]
+        group._counted = self._counted[keep]
+        group.names = [names for names, k in zip(self.names, keep, strict=True) if k]
+        return group
 
     def _share_none(self, counts: Counts, group: int, hits: float, p_none: float,
                     disjunctions: Mapping[int, Disjunction]) -> None:

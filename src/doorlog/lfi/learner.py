@@ -28,9 +28,10 @@ from pathlib import Path
 
 import numpy as np
 
+from doorlog.compilation.cache import CircuitCache
 from doorlog.errors import DoorlogError, InconsistentEvidenceError
 from doorlog.grounding.engine import Grounder
-from doorlog.inference import CERTAIN
+from doorlog.grounding.ground_program import CERTAIN
 from doorlog.lfi.examples import Example, examples_from_mappings, read_examples
 from doorlog.lfi.groups import Counts, ExampleGroup
 from doorlog.lfi.parameters import Disjunction, Parameter, find_parameters, learnt_text, normalise
@@ -49,7 +50,8 @@ class LearnResult:
     """Log-likelihood of the examples before each M-step, then after the last one."""
     iterations: int
     program_text: str | None
-    """The program with learnt values in place of ``t(...)`` (None without a source file)."""
+    """The program with learnt values in place of ``t(...)`` (None for a program
+    built without its text)."""
     unsupported: list[str] = field(default_factory=list)
     skipped: list[str] = field(default_factory=list)
     """Examples left out as impossible (only with ``skip_inconsistent``)."""
@@ -70,13 +72,16 @@ class LearnResult:
 def learn(program: Program | str | Path, examples: Iterable[Example | Mapping] | str | Path, *,
           max_iter: int = 1000, min_improvement: float = 1e-10, seed: int | None = 0,
           knowledge: str = "bdd", skip_inconsistent: bool = False,
-          progress: Progress | None = None, prefer: str | None = None) -> LearnResult:
+          progress: Progress | None = None, prefer: str | None = None,
+          cache: CircuitCache | None = None) -> LearnResult:
     """Learn the ``t(...)`` parameters of ``program`` from ``examples`` by EM.
 
     ``program`` is a :class:`Program` or a path; ``examples`` a path to an
     evidence file, or a list of examples / mappings from atom to bool.
     ``prefer`` is a variable order that suited a similar program (see
-    :func:`doorlog.inference.compile_part`), tried first.
+    :mod:`doorlog.compilation.portfolio`), tried first.  The circuits are
+    compiled through ``cache`` (by default the program's own, so learning
+    again from other examples of the same shape compiles nothing).
     """
     if not isinstance(program, Program):
         program = Program.from_file(program)
@@ -86,7 +91,8 @@ def learn(program: Program | str | Path, examples: Iterable[Example | Mapping] |
     parameters, disjunctions = find_parameters(program.db, seed)
     started = time.perf_counter()
     groups, skipped = _example_groups(program, examples, parameters, knowledge,
-                                      skip_inconsistent, prefer)
+                                      skip_inconsistent, prefer,
+                                      program.circuits if cache is None else cache)
     compile_seconds = time.perf_counter() - started
     trace: list[float] = []
     seconds: list[float] = []
@@ -94,7 +100,8 @@ def learn(program: Program | str | Path, examples: Iterable[Example | Mapping] |
     unsupported: set[str] = set()
     while True:
         started = time.perf_counter()
-        counts = _expectations(groups, disjunctions, skip_inconsistent, skipped)
+        counts, groups, impossible = _expectations(groups, disjunctions, skip_inconsistent)
+        skipped += impossible
         trace.append(counts.log_likelihood)
         if progress is not None:
             progress(iterations, counts.log_likelihood)
@@ -104,10 +111,10 @@ def learn(program: Program | str | Path, examples: Iterable[Example | Mapping] |
         unsupported = _maximise(parameters, disjunctions, counts)
         iterations += 1
         seconds.append(time.perf_counter() - started)
-    text = _source_text(program)
-    return LearnResult(list(parameters.values()), trace, iterations,
-                       learnt_text(text, list(parameters.values())) if text is not None else None,
-                       sorted(unsupported), skipped, compile_seconds, seconds)
+    learnt = list(parameters.values())
+    text = None if program.text is None else learnt_text(program.text, learnt, program.name)
+    return LearnResult(learnt, trace, iterations, text, sorted(unsupported), skipped,
+                       compile_seconds, seconds)
 
 
 def _as_examples(examples) -> list[Example]:
@@ -119,14 +126,9 @@ def _as_examples(examples) -> list[Example]:
     return examples_from_mappings(items)
 
 
-def _source_text(program: Program) -> str | None:
-    path = Path(program.name)
-    return path.read_text(encoding="utf-8") if path.is_file() else None
-
-
 def _example_groups(program: Program, examples: list[Example], parameters, knowledge: str,
-                    skip_inconsistent: bool,
-                    prefer: str | None) -> tuple[list[ExampleGroup], list[str]]:
+                    skip_inconsistent: bool, prefer: str | None,
+                    cache: CircuitCache) -> tuple[list[ExampleGroup], list[str]]:
     """Ground every observed atom once; group the examples by their observed atoms."""
     grounder = Grounder(program.db, learnable={i: p.value for i, p in parameters.items()})
     literal: dict[Term, int | None] = {}
@@ -154,7 +156,7 @@ def _example_groups(program: Program, examples: list[Example], parameters, knowl
         literals = tuple(literal[a] for a in atoms)
         prefer = groups[-1].circuit.order if groups else prefer  # groups are alike
         groups.append(ExampleGroup(grounder.program, literals, rows, multiplicity, names,
-                                   parameters, knowledge, prefer))
+                                   parameters, knowledge, cache, prefer))
     return groups, skipped
 
 
@@ -215,22 +217,40 @@ def _uncertain(values: dict[Term, bool], literal: dict, example: Example,
     return kept
 
 
-def _expectations(groups: list[ExampleGroup], disjunctions, skip: bool,
-                  skipped: list[str]) -> Counts:
-    counts = Counts()
-    for group in list(groups):
+def _expectations(groups: list[ExampleGroup], disjunctions: Mapping[int, Disjunction],
+                  skip: bool) -> tuple[Counts, list[ExampleGroup], list[str]]:
+    """One E-step: the counts, the groups left, and the examples found impossible.
+
+    An example impossible under the current parameters is an error, or with
+    ``skip`` it leaves its group and the E-step starts again without it.
+    """
+    skipped: list[str] = []
+    while True:
+        counts = Counts()
+        found = _first_impossible(groups, counts, disjunctions)
+        if found is None:
+            return counts, groups, skipped
+        position, impossible = found
+        group = groups[position]
+        names = group.impossible_names(impossible)
+        if not skip:
+            raise InconsistentEvidenceError(
+                f"Example {names[0]} has probability 0 under the current parameters"
+                + (f" (and {len(names) - 1} more)" if len(names) > 1 else ""))
+        skipped += names
+        rest = group.without(impossible)
+        groups = groups[:position] + ([rest] if rest is not None else []) + groups[position + 1:]
+
+
+def _first_impossible(groups: list[ExampleGroup], counts: Counts,
+                      disjunctions: Mapping[int, Disjunction]) -> tuple[int, np.ndarray] | None:
+    """Add each group's counts to ``counts`` up to the first group with impossible
+    rows: then (its position, the rows)."""
+    for position, group in enumerate(groups):
         impossible = group.expectations(counts, disjunctions)
-        if impossible:
-            if not skip:
-                raise InconsistentEvidenceError(
-                    f"Example {impossible[0]} has probability 0 under the current parameters"
-                    + (f" (and {len(impossible) - 1} more)" if len(impossible) > 1 else ""))
-            skipped.extend(impossible)
-            group.drop_impossible()
-            if not group.names:
-                groups.remove(group)
-            return _expectations(groups, disjunctions, skip, skipped)
-    return counts
+        if impossible is not None:
+            return position, impossible
+    return None
 
 
 NO_SUPPORT = 1e-9

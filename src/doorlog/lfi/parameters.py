@@ -108,10 +108,12 @@ def _name_parameters(parameters: dict[int, Parameter]) -> None:
             p.name = text if len(same) == 1 else f"{text} @ {p.location}"
 
 
-def learnt_text(source: str, parameters: list[Parameter]) -> str:
+def learnt_text(source: str, parameters: list[Parameter], file: str | None = None) -> str:
     """``source`` with every ``t(...)`` replaced by its parameter's learnt value.
 
-    Comments and layout stay as they are.
+    Comments and layout stay as they are.  ``file`` is the name the
+    positions of ``source``'s own clauses carry (None for a main program
+    file; a program text's name, if it was given one).
     """
     lines = source.split("\n")
     offsets = [0]
@@ -120,7 +122,7 @@ def learnt_text(source: str, parameters: list[Parameter]) -> str:
     spans = []
     for p in parameters:
         location = p.location
-        if location is None or location.file is not None:
+        if location is None or location.file not in (None, file):
             raise DoorlogError(f"Cannot rewrite the parameter of {p.name}: it is not written "
                                "in the main program file", location)
         start = offsets[location.line - 1] + location.column - 1

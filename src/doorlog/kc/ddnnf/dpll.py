@@ -14,7 +14,7 @@ sub-problems share nodes.
 The circuit mentions only the formula's own variables.  A propagated
 auxiliary literal becomes true, and a decision on an auxiliary variable keeps
 its two branches disjoint because every auxiliary variable is a function of
-the formula's variables (see :mod:`doorlog.kc.cnf`): two models of a
+the formula's variables (see :mod:`doorlog.kc.ddnnf.cnf`): two models of a
 reachable sub-problem that agree on the formula's variables but not on an
 auxiliary one would extend to two such models of the whole CNF.  For the same
 reason no auxiliary variable is ever free in a satisfiable branch.  Formula
@@ -30,17 +30,16 @@ ladders, social networks, Naive Bayes) and on long chains:
   after the formula's variables, bottom-up, and the formula numbers its own
   variables deepest first).  Short clauses are where propagation happens, and
   deciding a gate (an atom, a body) cuts a Tseitin encoding like a cut of the
-  program.  This beat plain occurrence counts by 1.2-1.5x, and "formula
-  variables first" (which settles the gates by propagation but cuts nothing)
-  by 20x on grid 4; a static min-degree elimination order (c2d-like; width
-  20-40 on the cycle-broken grids and social networks) was slower still.
+  program.  It beat plain occurrence counts, "formula variables first" (which
+  settles the gates by propagation but cuts nothing) and a static min-degree
+  elimination order (c2d-like) on those families.
 - Long components (the variables' breadth-first positions, from a peripheral
   variable of the root's clauses, span ``SPAN_MIN`` or more) are cut in the
   middle instead: the variable nearest the median position, or nearest the
   position of the decision just made when the component still spans it, so
   that a cut (one rung of a ladder) is completed before moving on.  Peeling a
-  chain from one end costs a scan of the rest per decision (quadratic: a
-  1,000-gate chain took 51 s); halving it takes 2 s.
+  chain from one end costs a scan of the rest per decision (quadratic);
+  halving it is near-linear.
 
 Both scores are read off the component analysis; VSADS-style activity would
 need clause learning.
@@ -53,23 +52,26 @@ from __future__ import annotations
 
 from array import array
 
-from doorlog.kc.bdd import NodeLimitExceeded
-from doorlog.kc.cnf import CNF
+from doorlog.kc.circuit import NodeLimitExceeded
+from doorlog.kc.ddnnf.cnf import CNF
 from doorlog.kc.nnf import NNF
 
 JW_SHIFT = 24
 """A clause of ``k`` residual literals adds ``2 ** (JW_SHIFT - k)`` (0 past the shift)."""
 SPAN_MIN = 16
-"""Components whose positions span this much are cut in the middle (see above)."""
+"""Components whose positions span this much are cut in the middle (see above);
+the default of :class:`DPLLCompiler`'s ``span_min``."""
 
 
 class DPLLCompiler:
     """Compiles roots of one CNF into one shared NNF, with one component cache."""
 
-    def __init__(self, cnf: CNF, nnf: NNF, node_limit: int | None = None):
+    def __init__(self, cnf: CNF, nnf: NNF, node_limit: int | None = None,
+                 span_min: int = SPAN_MIN):
         self.cnf = cnf
         self.nnf = nnf
         self.node_limit = node_limit
+        self.span_min = span_min
         lit_count = 2 * cnf.var_count
         self.truth = [False] * lit_count
         """Per literal, whether it is assigned true."""
@@ -326,7 +328,7 @@ class DPLLCompiler:
             scores.append(score)
         positions = [self.position[var] for var in component_vars]
         low, high = min(positions), max(positions)
-        if high - low >= SPAN_MIN:
+        if high - low >= self.span_min:
             best = self._middle(component_vars, positions, scores,
                                 cut if low < cut < high else sorted(positions)[len(positions) // 2])
         component_clauses.sort()

@@ -1,11 +1,11 @@
 """Top-down d-DNNF compilation (c2d / Dsharp style) behind the ``Circuit`` interface.
 
-The formula becomes CNF (:mod:`doorlog.kc.cnf`: Tseitin gates for the atom
+The formula becomes CNF (:mod:`.cnf`: Tseitin gates for the atom
 definitions, cyclic atom sets broken exactly by proof unfolding or by the
 stages of their consequence operator, exactly-one groups, indicator
 equivalences).  Every root is the CNF under the root's literals as
 assumptions, compiled by exhaustive DPLL with unit propagation, component
-decomposition and a component cache (:mod:`doorlog.kc.dpll`).  All roots
+decomposition and a component cache (:mod:`.dpll`).  All roots
 share one NNF and one cache.  The result is smooth, decomposable and
 deterministic over exactly the formula's variables, so counts are read off
 the numpy-flattened circuit.
@@ -15,22 +15,27 @@ from __future__ import annotations
 
 import numpy as np
 
-from doorlog.kc.circuit import Circuit, CircuitSize, Weights, register
-from doorlog.kc.cnf import encode
-from doorlog.kc.dpll import DPLLCompiler
+from doorlog.kc.circuit import Circuit, CircuitSize, Weights
+from doorlog.kc.ddnnf.cnf import DEFAULT_UNFOLD, UnfoldBudget, encode
+from doorlog.kc.ddnnf.dpll import SPAN_MIN, DPLLCompiler
 from doorlog.kc.formula import Formula
 from doorlog.kc.nnf import NNF
 
 
-@register("ddnnf")
 class DDNNFCircuit(Circuit):
-    """A smooth d-DNNF per root, in one shared hash-consed NNF."""
+    """A smooth d-DNNF per root, in one shared hash-consed NNF.
 
-    def __init__(self, formula: Formula, node_limit: int | None = None):
-        super().__init__(formula)
-        self.cnf = encode(formula)
+    ``unfold`` bounds the proof unfolding of cycles (:mod:`.cnf`), ``span_min``
+    is the span from which the search cuts a component in the middle
+    (:mod:`.dpll`); the defaults suit every benchmark family.
+    """
+
+    def __init__(self, formula: Formula, node_limit: int | None = None, *,
+                 unfold: UnfoldBudget = DEFAULT_UNFOLD, span_min: int = SPAN_MIN):
+        super().__init__(formula, node_limit)
+        self.cnf = encode(formula, unfold)
         self.nnf = NNF()
-        compiler = DPLLCompiler(self.cnf, self.nnf, node_limit)
+        compiler = DPLLCompiler(self.cnf, self.nnf, node_limit, span_min)
         self.nodes = {name: compiler.compile(lits) for name, lits in self.cnf.roots.items()}
 
     def wmc(self, root: str, weights: Weights | None = None) -> float:

@@ -1,8 +1,8 @@
 """Variable orders for knowledge compilation, from the ground program's structure.
 
 A BDD's size depends on its variable order more than on anything else, and
-no single heuristic suits every program, so :mod:`doorlog.inference` tries a
-portfolio of orders under node budgets:
+no single heuristic suits every program, so :mod:`doorlog.compilation.portfolio`
+tries several orders under node budgets:
 
 - ``deepest``: far from the roots first, choices ranked by the atoms they
   link, then refined by centre-of-gravity placement (below).  Base cases of
@@ -29,21 +29,22 @@ Every order keeps the heads of one annotated disjunction adjacent.
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Collection, Mapping
 
+from doorlog.errors import InvalidArgument
 from doorlog.grounding.ground_program import GroundProgram
+from doorlog.kc.analysis import wrapped_node
 
 ORDERS = ("deepest", "discovery", "zipper")
 
 PLACEMENT_ROUNDS = 20
-"""Rounds of centre-of-gravity placement; the span stops shrinking within ~10."""
+"""Rounds of centre-of-gravity placement (the best order seen is kept)."""
 
 
 def choice_order(program: GroundProgram, nodes: list[int], starts: list[int],
                  order: str) -> list[int]:
     """The choice nodes among ``nodes`` in variable order (an AD's heads at its first)."""
     if order not in ORDERS:
-        raise ValueError(f"unknown variable order {order!r}; expected one of {ORDERS}")
+        raise InvalidArgument(f"Unknown variable order {order!r}; expected one of {ORDERS}")
     starts = starts or nodes[:1]
     if order == "discovery":
         ranked = nodes
@@ -76,7 +77,7 @@ def _deepest(program: GroundProgram, starts: list[int]) -> list[int]:
     looked through).  Ranking a choice by its linked atoms keeps choices that
     link the same atoms adjacent, such as the two directions ``edge(x,y)``
     and ``edge(y,x)`` of a grid, which plain reverse breadth-first order put a
-    whole layer apart (grid 5: 676k nodes built instead of 3.4 M).
+    whole layer apart.
     """
     reached = breadth_first(program, starts)
     position = {node: i for i, node in enumerate(reached)}
@@ -109,37 +110,19 @@ def _atom_links(program: GroundProgram, reached: list[int]) -> dict[int, set[int
     return links
 
 
-def wrapped_node(bodies: Mapping[int, Collection[tuple[int, ...]]], node: int) -> int:
-    """The node an atom merely renames (one body of one literal), transitively.
-
-    ``bodies`` has the atoms' bodies (choices have none): a ground program's
-    or a formula's definitions.
-    """
-    seen = {node}
-    while node in bodies and len(bodies[node]) == 1:
-        (body,) = bodies[node]
-        if len(body) != 1 or abs(body[0]) in seen:
-            break
-        node = abs(body[0])
-        seen.add(node)
-    return node
-
-
 def _centre_of_gravity(order: list[int], groups: list[set[int]]) -> list[int]:
     """Refine ``order`` by FORCE placement, keeping the order of least total span.
 
     FORCE (Aloul, Markov and Sakallah, GLSVLSI 2003) moves each variable to
     the mean centre of the groups it belongs to, then re-sorts; the total
     span of the groups approximates the BDD's width.  The groups here are the
-    atoms' linked choices.  On random social networks (smokers 22) it cut the
-    span by a quarter and the time 3-8x; on grids the breadth-first rank is
-    already the best and is kept.
+    atoms' linked choices.  On random social networks it narrows the order
+    a lot; on grids the breadth-first rank is already the best and is kept.
 
     Hubs, choices in far more groups than the rest (the class of a Naive
     Bayes model, which every feature's CPT reads), stay where the ranking put
     them: FORCE would pull them to the middle, the least span, but every
-    group above a hub then has to be remembered once per value of the hub
-    (nb 100 built twice the nodes in six times the time).
+    group above a hub then has to be remembered once per value of the hub.
     """
     groups = [list(g) for g in groups]
     position = {node: i for i, node in enumerate(order)}

@@ -18,9 +18,9 @@ equivalences alone do not give (a loop could support itself).  Two exact
 encodings, both of functional gates:
 
 - ProbLog's proof unfolding (:class:`_Unfolding`): a copy of an atom per set
-  of ancestors it may not use.  Small on the benchmark families (grid 5:
-  1,490 gates, 22 smokers: 913) and 4-10x faster to compile than stages, but
-  exponential in the worst case, so it runs under a budget.
+  of ancestors it may not use.  Small on the benchmark families and faster
+  to compile than stages, but exponential in the worst case, so it runs
+  under a budget (:class:`UnfoldBudget`).
 - Past the budget, the stages of the immediate-consequence operator over the
   set: stage 0 is all false, stage ``k + 1`` evaluates the bodies over stage
   ``k``, and stage ``n`` is the least model (every stage that changes adds an
@@ -31,15 +31,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from doorlog.errors import NegativeCycle
-from doorlog.kc.bdd_compiler import strongly_connected_atoms
+from doorlog.kc import analysis
 from doorlog.kc.formula import Formula
 
 TRUE, FALSE = -1, -2
-UNFOLD_COPIES = (4096, 64)
-"""Proof unfolding of a cyclic set of n atoms makes at most 4096 + 64 n copies ..."""
-UNFOLD_WORK = 4_000_000
-"""... and visits at most this many atoms finding their keys, else stages take over."""
 PAIRWISE_LIMIT = 6
 """Exactly-one groups up to this size forbid pairs directly; larger ones use a prefix-OR chain."""
 
@@ -87,16 +82,33 @@ class CNF:
         return ids
 
 
-def encode(formula: Formula) -> CNF:
+@dataclass(frozen=True)
+class UnfoldBudget:
+    """How far proof unfolding of one cyclic set may go before stages take over.
+
+    A set of n atoms gets at most ``copies + copies_per_atom * n`` copies,
+    and finding their keys may visit at most ``work`` atoms.
+    """
+
+    copies: int = 4096
+    copies_per_atom: int = 64
+    work: int = 4_000_000
+
+
+DEFAULT_UNFOLD = UnfoldBudget()
+
+
+def encode(formula: Formula, unfold: UnfoldBudget = DEFAULT_UNFOLD) -> CNF:
     """The CNF of ``formula``: its constraints as clauses, its roots as assumptions."""
-    return _Encoder(formula).cnf()
+    return _Encoder(formula, unfold).cnf()
 
 
 class _Encoder:
     """Builds the hash-consed gates of one formula, then its clauses."""
 
-    def __init__(self, formula: Formula):
+    def __init__(self, formula: Formula, unfold: UnfoldBudget):
         self.formula = formula
+        self.unfold = unfold
         self.next_var = formula.variable_count
         self.gates: dict[tuple[int, ...], int] = {}
         self.children: dict[int, tuple[int, ...]] = {}
@@ -142,14 +154,13 @@ class _Encoder:
 
     def define_atoms(self) -> None:
         definitions = self.formula.definitions
-        needed = self._needed_atoms()
-        sccs = strongly_connected_atoms(definitions)
-        used = self._used_outside(sccs, needed)
+        needed = analysis.needed_atoms(self.formula)
+        sccs = analysis.strongly_connected_atoms(definitions)
+        used = analysis.used_outside(self.formula, sccs, needed)
         for scc in sccs:
-            cyclic = len(scc) > 1 or any(
-                abs(lit) == scc[0] for body in definitions[scc[0]] for lit in body)
+            cyclic = analysis.is_cyclic(definitions, scc)
             if cyclic:
-                self._check_positive(scc)
+                analysis.check_positive(definitions, scc)
             if needed.isdisjoint(scc):
                 continue
             if not cyclic:
@@ -160,36 +171,6 @@ class _Encoder:
             targets = [atom for atom in scc if atom in used]
             copies = _Unfolding(self, bodies).solve(targets)
             self.atoms.update(copies if copies is not None else self._unroll(scc, bodies))
-
-    def _used_outside(self, sccs: list[list[int]], needed: set[int]) -> set[int]:
-        """Atoms used by the roots, the indicators or a needed atom of another set."""
-        scc_of = {atom: i for i, scc in enumerate(sccs) for atom in scc}
-        used = {abs(lit) for lits in self.formula.roots.values() for lit in lits}
-        used |= {abs(lit) for _, lit in self.formula.indicators}
-        for atom in needed:
-            used.update(abs(lit) for body in self.formula.definitions[atom] for lit in body
-                        if scc_of.get(abs(lit), scc_of[atom]) != scc_of[atom])
-        return used
-
-    def _needed_atoms(self) -> set[int]:
-        """Atoms the roots and indicators depend on."""
-        definitions = self.formula.definitions
-        stack = [abs(lit) for lits in self.formula.roots.values() for lit in lits]
-        stack += [abs(lit) for _, lit in self.formula.indicators]
-        seen: set[int] = set()
-        while stack:
-            node = stack.pop()
-            if node not in seen and node in definitions:
-                seen.add(node)
-                stack.extend(abs(lit) for body in definitions[node] for lit in body)
-        return seen
-
-    def _check_positive(self, scc: list[int]) -> None:
-        members = set(scc)
-        for atom in scc:
-            for body in self.formula.definitions[atom]:
-                if any(lit < 0 and -lit in members for lit in body):
-                    raise NegativeCycle(f"Negative cycle detected among {len(scc)} ground atoms")
 
     def _cyclic_bodies(self, scc: list[int]) -> dict[int, list[tuple[int, list[int]]]]:
         """Per atom of the set, its bodies as (literal of the rest, atoms of the set)."""
@@ -314,8 +295,8 @@ class _Unfolding:
 
     def solve(self, targets: list[int]) -> dict[int, int] | None:
         """The literal of each target atom, or None past the budgets."""
-        base, per_atom = UNFOLD_COPIES
-        budget = base + per_atom * len(self.bodies)
+        limits = self.encoder.unfold
+        budget = limits.copies + limits.copies_per_atom * len(self.bodies)
         copies: dict[tuple[int, frozenset[int]], int] = {}
         children: dict[tuple[int, frozenset[int]], list] = {}
         stack = [(atom, frozenset()) for atom in targets]
@@ -326,7 +307,7 @@ class _Unfolding:
                 continue
             kids = children.get(key)
             if kids is None:
-                if len(children) >= budget or self.work > UNFOLD_WORK:
+                if len(children) >= budget or self.work > limits.work:
                     return None
                 atom, blocked = key
                 inner = blocked | {atom}

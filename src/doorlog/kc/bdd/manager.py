@@ -37,13 +37,11 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
-from doorlog.kc import bdd_apply, bdd_walk, bdd_wmc
+from . import apply, walk, wmc
 
 FALSE = 0
 TRUE = 1
 
-
-NodeLimitExceeded = bdd_apply.NodeLimitExceeded
 DEFAULT_CACHE_LIMIT = 1 << 20
 
 _BINARY_OPS = {"and", "or", "xor", "equiv", "implies", "nand", "nor"}
@@ -97,7 +95,7 @@ class BDD:
         index = len(self._names)
         self._names.append(f"x{index}" if name is None else name)
         self._var[0] = index + 1
-        self._var_nodes.append(bdd_apply.make_node(  # never refused by ``node_limit``
+        self._var_nodes.append(apply.make_node(  # never refused by ``node_limit``
             self._var, self._lo, self._hi, self._unique, index, FALSE, TRUE))
         return index
 
@@ -130,7 +128,7 @@ class BDD:
 
     def _mk(self, v: int, lo: int, hi: int) -> int:
         """The unique node ``v ? hi : lo`` (reduced, low edge regular), within ``node_limit``."""
-        return bdd_apply.make_node(self._var, self._lo, self._hi, self._unique, v, lo, hi,
+        return apply.make_node(self._var, self._lo, self._hi, self._unique, v, lo, hi,
                                    self._limit)
 
     # ---------------------------------------------------------------- operations
@@ -144,7 +142,7 @@ class BDD:
         return u ^ 1
 
     def apply_and(self, f: int, g: int) -> int:
-        """``f AND g``: trivial cases here, the rest in :func:`bdd_apply.and_loop`.
+        """``f AND g``: trivial cases here, the rest in :func:`~doorlog.kc.bdd.apply.and_loop`.
 
         >>> bdd = BDD(); a, b = bdd.var(bdd.add_var()), bdd.var(bdd.add_var())
         >>> bdd.apply_and(a, b) == bdd.apply_and(b, a), bdd.apply_and(a, bdd.false)
@@ -161,7 +159,7 @@ class BDD:
         cache = self._and_cache
         if len(cache) > self.cache_limit:
             self.clear_cache()
-        r, hits, misses = bdd_apply.and_loop(
+        r, hits, misses = apply.and_loop(
             self._var, self._lo, self._hi, self._unique, cache, f, g, self._limit
         )
         self._hits += hits
@@ -171,7 +169,7 @@ class BDD:
     @property
     def _limit(self) -> int:
         """``node_limit`` as the loops take it (checked whenever a node is made)."""
-        return bdd_apply.NO_LIMIT if self.node_limit is None else self.node_limit
+        return apply.NO_LIMIT if self.node_limit is None else self.node_limit
 
     def apply_or(self, f: int, g: int) -> int:
         """``f OR g`` as ``NOT (NOT f AND NOT g)``: shares AND's cache."""
@@ -231,7 +229,7 @@ class BDD:
         cache = self._ite_cache
         if len(cache) > self.cache_limit:
             self.clear_cache()
-        r, hits, misses = bdd_apply.ite_loop(
+        r, hits, misses = apply.ite_loop(
             self._var, self._lo, self._hi, self._unique, cache, f, g, h, self._limit
         )
         self._hits += hits
@@ -275,7 +273,7 @@ class BDD:
         >>> bdd.restrict(bdd.apply_and(a, b), {0: True}) == b
         True
         """
-        return bdd_walk.restrict(self._var, self._lo, self._hi, self._mk, u, values)
+        return walk.restrict(self._var, self._lo, self._hi, self._mk, u, values)
 
     def compose(self, f: int, level: int, g: int) -> int:
         """``f`` with the function ``g`` substituted for the variable at ``level``.
@@ -284,7 +282,7 @@ class BDD:
         >>> bdd.compose(bdd.apply_and(a, c), 2, b) == bdd.apply_and(a, b)
         True
         """
-        return bdd_apply.compose_loop(self._var, self._lo, self._hi, self._unique,
+        return apply.compose_loop(self._var, self._lo, self._hi, self._unique,
                                       f, level, g, self.ite, self._limit)
 
     # ---------------------------------------------------------------- traversals
@@ -310,7 +308,7 @@ class BDD:
         ([0, 1], set())
         """
         var = self._var
-        return {var[i] for i in bdd_walk.reachable(self._lo, self._hi, [u]) if i}
+        return {var[i] for i in walk.reachable(self._lo, self._hi, [u]) if i}
 
     def node_count(self, roots: Iterable[int]) -> int:
         """Distinct nodes reachable from ``roots``, the terminal included.
@@ -321,7 +319,7 @@ class BDD:
         >>> bdd.node_count([a, bdd.negate(a)]), bdd.node_count([bdd.true])
         (2, 1)
         """
-        return len(bdd_walk.reachable(self._lo, self._hi, roots))
+        return len(walk.reachable(self._lo, self._hi, roots))
 
     def sat_count(self, u: int, nvars: int | None = None) -> int:
         """Exact number of models of ``u`` over variables ``0 .. nvars - 1``.
@@ -335,7 +333,7 @@ class BDD:
         n = self.num_vars if nvars is None else nvars
         if u > 1 and max(self.support(u)) >= n:
             raise ValueError("nvars does not cover the support of u")
-        return bdd_wmc.count_models(self._var, self._lo, self._hi, u, n)
+        return wmc.count_models(self._var, self._lo, self._hi, u, n)
 
     # ----------------------------------------------------------- weighted counts
 
@@ -354,7 +352,7 @@ class BDD:
     def wmc_many(self, roots: Sequence[int], weights: Any) -> list[float]:
         """:meth:`wmc` of several roots in one pass over their shared nodes."""
         w0, w1 = self._split_weights(weights)
-        return bdd_wmc.wmc_many(self._var, self._lo, self._hi, list(roots), w0, w1)
+        return wmc.wmc_many(self._var, self._lo, self._hi, list(roots), w0, w1)
 
     def marginals(self, u: int, weights: Any) -> tuple[float, list[float]]:
         """``(wmc(u), [wmc(u AND x_i) for each variable i])`` in two passes.
@@ -373,7 +371,7 @@ class BDD:
         No division is used, so zero weights give exact derivatives.
         """
         w0, w1 = self._split_weights(weights)
-        return bdd_wmc.gradient(self._var, self._lo, self._hi, u, w0, w1)
+        return wmc.gradient(self._var, self._lo, self._hi, u, w0, w1)
 
     def _split_weights(self, weights: Any) -> tuple[list[float], list[float]]:
         """Two float lists (w_false, w_true) over exactly the declared variables."""
@@ -406,7 +404,7 @@ class BDD:
         (4, 1)
         """
         roots = list(roots)
-        var, lo, hi, new_index = bdd_walk.compact(
+        var, lo, hi, new_index = walk.compact(
             self._var, self._lo, self._hi, roots + self._var_nodes
         )
         self._var, self._lo, self._hi = var, lo, hi
@@ -440,4 +438,4 @@ class BDD:
         >>> 'label="a"' in bdd.to_dot([a]), 'label="q"' in bdd.to_dot({"q": a})
         (True, True)
         """
-        return bdd_walk.to_dot(self._var, self._lo, self._hi, self._names, roots, names)
+        return walk.to_dot(self._var, self._lo, self._hi, self._names, roots, names)

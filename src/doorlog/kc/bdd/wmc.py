@@ -29,11 +29,13 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from .segments import tiling, tree_size
+
 
 class GapProducts:
     """Products of ``f_k = w_false[k] + w_true[k]`` over ranges of levels.
 
-    A bottom-up segment tree: ``tree[size + k] = f_k`` and each inner node is
+    A bottom-up segment tree (:mod:`.segments`): ``tree[size + k] = f_k`` and each inner node is
     the product of its two children.  :meth:`product` multiplies O(log n)
     blocks (memoised per range); :meth:`exclusive_sums` spreads weighted ranges
     back to single levels with ``prod_{j != k} f_j`` factors, for gradients.
@@ -47,9 +49,7 @@ class GapProducts:
 
     def __init__(self, factors: Sequence[float]) -> None:
         n = len(factors)
-        size = 1
-        while size < n:
-            size <<= 1
+        size = tree_size(n)
         tree = [1.0] * (2 * size)
         tree[size : size + n] = factors
         for node in range(size - 1, 0, -1):
@@ -58,22 +58,6 @@ class GapProducts:
         self.size = size
         self.tree = tree
         self._memo: dict[tuple[int, int], float] = {}
-
-    def _blocks(self, a: int, b: int) -> list[int]:
-        """Tree nodes whose leaves exactly tile levels ``a .. b-1``."""
-        blocks: list[int] = []
-        a += self.size
-        b += self.size
-        while a < b:
-            if a & 1:
-                blocks.append(a)
-                a += 1
-            if b & 1:
-                b -= 1
-                blocks.append(b)
-            a >>= 1
-            b >>= 1
-        return blocks
 
     def product(self, a: int, b: int) -> float:
         """``prod(f_k for k in range(a, b))``; 1.0 for an empty range."""
@@ -84,7 +68,7 @@ class GapProducts:
         if r is None:
             r = 1.0
             tree = self.tree
-            for node in self._blocks(a, b):
+            for node in tiling(a, b, self.size):
                 r *= tree[node]
             self._memo[key] = r
         return r
@@ -102,7 +86,7 @@ class GapProducts:
         for (a, b), flow in flows.items():
             if flow == 0.0 or b <= a:
                 continue
-            blocks = self._blocks(a, b)
+            blocks = tiling(a, b, self.size)
             m = len(blocks)
             prefix = [1.0] * (m + 1)
             for t in range(m):

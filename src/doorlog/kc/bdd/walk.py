@@ -1,6 +1,6 @@
 """Traversals of complement-edge BDDs: reachability, restriction, Graphviz.
 
-Like :mod:`doorlog.kc.bdd_wmc`, these functions read a manager's parallel
+Like :mod:`doorlog.kc.bdd.wmc`, these functions read a manager's parallel
 lists ``var``, ``lo``, ``hi`` (node id ``2 * index + complement``; index 0 is
 the terminal) and walk explicit stacks, so depth is bounded only by memory.
 
@@ -121,17 +121,17 @@ def to_dot(
     ]
     nodes = sorted(reachable(lo, hi, [u for _, u in labelled]) - {0}, key=lambda i: (var[i], i))
     for i in nodes:
-        lines.append(f'  n{i} [shape=circle, label="{_quote(labels[var[i]])}"];')
+        lines.append(f'  n{i} [shape=circle, label="{dot_escape(labels[var[i]])}"];')
         lines.append(_edge(f"n{i}", lo[i], "dashed"))
         lines.append(_edge(f"n{i}", hi[i], "solid"))
     for k, (label, u) in enumerate(labelled):
-        lines.append(f'  r{k} [shape=plaintext, label="{_quote(label)}"];')
+        lines.append(f'  r{k} [shape=plaintext, label="{dot_escape(label)}"];')
         lines.append(_edge(f"r{k}", u, "solid"))
     lines.append("}")
     return "\n".join(lines)
 
 
-def _quote(text: str) -> str:
+def dot_escape(text: str) -> str:
     """Escape a label for a double-quoted Graphviz string."""
     return str(text).replace("\\", "\\\\").replace('"', '\\"')
 

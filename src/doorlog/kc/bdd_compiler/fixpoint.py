@@ -12,11 +12,10 @@ substitute back.  Every intermediate is an exact least solution of a
 subsystem, unlike the iterates of TP-compilation, which are bounded-depth
 approximations that are much bigger than the final functions.
 
-Substitution is :meth:`BDD.compose`, one pass over ``f`` and ``g``:
-``ite(g, f|x=1, f|x=0)`` first built both cofactors of all of ``f`` (smokers
-30: 14.8 s and 800 MB instead of 12.4 s and 610 MB; grid 5: 300 MB instead
-of 165 MB), and ``f|x=0 OR (g AND f|x=1)`` (equal, as ``f`` is monotone in
-``x``) built twice as many nodes again on grid 4 and 5.
+Substitution is :meth:`BDD.compose`, one pass over ``f`` and ``g``, rather
+than ``ite(g, f|x=1, f|x=0)``, which first builds both cofactors of all of
+``f``, or ``f|x=0 OR (g AND f|x=1)`` (equal, as ``f`` is monotone in ``x``),
+which builds more nodes again.
 """
 
 from __future__ import annotations
@@ -89,7 +88,7 @@ def _substitute_back(bdd: BDD, order: dict[int, None], eqs: dict[int, int],
     atoms left in its equation are needed atoms eliminated after it, whose
     final functions are known by the time it is reached here.  The
     smallest of them are substituted first, while the function they go into
-    is still small (smokers 30: 313k nodes built instead of 361k).
+    is still small.
     """
     final: dict[int, int] = {}
     size: dict[int, int] = {}

@@ -1,0 +1,102 @@
+"""Which variable orders to try, under which node budgets, before a circuit is kept.
+
+A BDD's size can differ a thousandfold between variable orders (see
+:mod:`.orders`), and no order is best everywhere.  A failed attempt costs up
+to its budget in work, so the portfolio is shaped by how often a circuit is
+used:
+
+- a plain query (:data:`PLAIN`) is evaluated once: it gets the order that
+  compiles every benchmark family best, with no budget, so it never pays
+  for a failed attempt;
+- a circuit with observed atoms (learning, batched queries: :data:`PROBES`)
+  is evaluated many times: every order first gets a small budget, since the
+  right one can be a thousand times smaller (noisy-ors of shared causes are
+  small in discovery or zipper order and huge deepest-first);
+- an order that suited a similar formula (``prefer``) is tried first, under
+  :data:`PREFERRED_BUDGET`.
+
+Compilers whose size does not depend on the order (``order_sensitive`` false,
+as for the d-DNNF compiler, which picks its own branching) get only the last,
+unlimited plain attempt.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from doorlog.compilation.translate import formula_for
+from doorlog.errors import InvalidArgument
+from doorlog.grounding.ground_program import GroundProgram
+from doorlog.kc.circuit import Circuit, NodeLimitExceeded, compiler
+from doorlog.kc.formula import Body
+
+
+@dataclass(frozen=True)
+class Attempt:
+    """One compilation attempt: a variable order, and a node budget (None: no limit)."""
+
+    order: str
+    node_limit: int | None = None
+
+
+PROBE_BUDGET = 50_000
+"""Nodes each order may build while probing: far above the circuits that suit
+learning, far below what a wrong order builds."""
+
+PREFERRED_BUDGET = 300_000
+"""Nodes the order that suited a similar formula may build before the probes run."""
+
+PLAIN: tuple[Attempt, ...] = (Attempt("deepest"),)
+"""The attempts for a circuit evaluated once."""
+
+PROBES: tuple[Attempt, ...] = (Attempt("deepest", PROBE_BUDGET),
+                               Attempt("discovery", PROBE_BUDGET),
+                               Attempt("zipper", PROBE_BUDGET)) + PLAIN
+"""The attempts for a circuit with observed atoms, evaluated many times."""
+
+
+@dataclass(frozen=True)
+class Portfolio:
+    """The attempts for each kind of circuit (see the module docstring).
+
+    Invariant: the last attempt of ``plain`` and of ``probes`` has no node
+    limit, so every compilation ends with a circuit.
+    """
+
+    plain: tuple[Attempt, ...] = PLAIN
+    probes: tuple[Attempt, ...] = PROBES
+    preferred_budget: int = PREFERRED_BUDGET
+
+    def __post_init__(self) -> None:
+        for name, attempts in (("plain", self.plain), ("probes", self.probes)):
+            if not attempts or attempts[-1].node_limit is not None:
+                raise InvalidArgument(f"The last of the {name} attempts must have no node limit")
+
+    def attempts(self, circuit: type[Circuit], observed: bool,
+                 prefer: str | None = None) -> tuple[Attempt, ...]:
+        """The attempts, in order, for a circuit class (with observed atoms or not)."""
+        if not circuit.order_sensitive:
+            return self.plain[-1:]
+        preferred = (Attempt(prefer, self.preferred_budget),) if prefer else ()
+        return preferred + (self.probes if observed else self.plain)
+
+    def compile(self, program: GroundProgram, nodes: list[int], roots: dict[str, Body],
+                knowledge: str, observed: Sequence[int] = (),
+                prefer: str | None = None) -> Circuit:
+        """Compile the formula of ``nodes``, trying the attempts until one fits its budget.
+
+        The circuit's ``order`` says which order it was built in.
+        """
+        circuit = compiler(knowledge)
+        *budgeted, last = self.attempts(circuit, bool(observed), prefer)
+        for attempt in budgeted:
+            try:
+                return circuit(formula_for(program, nodes, roots, attempt.order, observed),
+                               attempt.node_limit)
+            except NodeLimitExceeded:
+                continue
+        return circuit(formula_for(program, nodes, roots, last.order, observed), last.node_limit)
+
+
+DEFAULT_PORTFOLIO = Portfolio()

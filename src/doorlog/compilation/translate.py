@@ -1,0 +1,125 @@
+"""From (an independent part of) a ground program to the compilers' ``Formula``.
+
+Every atom node keeps its bodies as a definition; every choice node becomes a
+variable, numbered in one of the variable orders of :mod:`.orders`.
+Independent facts weigh (1 - p, p).  Annotated disjunctions use ProbLog's
+encoding: head i is a variable with weight (1, p_i), a "none" variable weighs
+(1, 1 - sum p_i) when the heads reached sum to less than 1, and exactly one
+variable of the group is true.
+
+Each variable's label says what it stands for (a :data:`Label`); the learner
+and the circuit cache read them, the compilers only print them.
+
+>>> from doorlog.grounding.ground_program import GroundProgram
+>>> gp = GroundProgram()
+>>> rain = gp.add_choice(0.3, "rain")
+>>> wet = gp.atom_node("wet")
+>>> gp.add_body(wet, (rain,))
+>>> formula = formula_for(gp, [wet, rain], {"q": (wet,)}, observed=(wet,))
+>>> formula.labels, formula.weights
+([ChoiceVariable(node=1, name='rain'), ObservedVariable(literal=2)], [(0.7, 0.3), (1.0, 1.0)])
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from doorlog.compilation.orders import breadth_first, choice_order
+from doorlog.grounding.ground_program import GroundProgram
+from doorlog.kc.formula import Body, Formula
+
+NO_REMAINDER = 1e-12
+"""An AD whose reached heads sum to within this of 1 gets no "none" variable."""
+
+
+@dataclass(frozen=True)
+class ChoiceVariable:
+    """A choice node of the ground program: a probabilistic fact or an AD head."""
+
+    node: int
+    name: object
+    """The choice's label (the ground fact or head it stands for)."""
+
+    def __str__(self) -> str:
+        return str(self.name)
+
+
+@dataclass(frozen=True)
+class ObservedVariable:
+    """The indicator of an observed literal: constrained equal to it, weighted by the data."""
+
+    literal: int
+
+    def __str__(self) -> str:
+        return f"observed({self.literal})"
+
+
+@dataclass(frozen=True)
+class NoneVariable:
+    """The implicit "none of the reached heads" of a ground annotated disjunction."""
+
+    group: int
+    """The index of the ground program's choice group."""
+
+    def __str__(self) -> str:
+        return f"none({self.group})"
+
+
+Label = ChoiceVariable | ObservedVariable | NoneVariable
+
+
+def formula_for(program: GroundProgram, nodes: list[int], roots: dict[str, Body],
+                order: str = "deepest", observed: Sequence[int] = ()) -> Formula:
+    """The formula over ``nodes`` (closed under dependencies, in depth-first order).
+
+    The variable order (see :mod:`.orders`) starts from the observed atoms
+    if there are any (they carry the structure; other roots then only add to
+    it), else from the roots.  Each ``observed`` literal gets an indicator
+    variable, placed right after the last variable its definition depends
+    on, where the BDD of the equivalence stays narrow.
+    """
+    formula = Formula(roots=dict(roots), order=order)
+    for node in nodes:
+        if node not in program.choices:
+            formula.definitions[node] = list(program.bodies[node])
+    starts = [abs(lit) for lit in observed] or [
+        abs(lit) for lits in roots.values() for lit in lits]
+    choices = choice_order(program, nodes, starts, order)
+    position = {node: i for i, node in enumerate(choices)}
+    after: dict[int, list[int]] = {}
+    for lit in observed:
+        cone = [position[n] for n in breadth_first(program, [abs(lit)]) if n in position]
+        after.setdefault(max(cone, default=-1), []).append(lit)
+    for atom in after.get(-1, []):
+        _add_indicator(formula, atom)
+    for i, node in enumerate(choices):
+        if node not in formula.variable_of:
+            _add_choice(formula, program, node)
+        for atom in after.get(i, []):
+            _add_indicator(formula, atom)
+    return formula
+
+
+def _add_indicator(formula: Formula, lit: int) -> None:
+    formula.indicators.append((formula.add_variable((1.0, 1.0), ObservedVariable(lit)), lit))
+
+
+def _add_choice(formula: Formula, program: GroundProgram, node: int) -> None:
+    choice = program.choices[node]
+    if choice.group is None:
+        p = choice.probability
+        formula.variable_of[node] = formula.add_variable(
+            (1.0 - p, p), ChoiceVariable(node, choice.label))
+        return
+    group = program.groups[choice.group]
+    members = []
+    for member in group.members:
+        weight = (1.0, program.choices[member].probability)
+        formula.variable_of[member] = formula.add_variable(
+            weight, ChoiceVariable(member, program.choices[member].label))
+        members.append(formula.variable_of[member])
+    remainder = group.remainder(program.choices)
+    if remainder > NO_REMAINDER:
+        members.append(formula.add_variable((1.0, remainder), NoneVariable(choice.group)))
+    formula.groups.append(members)
