@@ -265,29 +265,6 @@ def test_wmc_and_wmc_many_match_brute_force(
 
 
 @SETTINGS
-@given(problems(), st.data())
-def test_marginals_and_gradient_match_brute_force(
-    problem: tuple[int, list[tuple]], data: st.DataObject
-) -> None:
-    n, (ast,) = problem
-    bdd = manager(n)
-    w = data.draw(weight_tables(n))
-    u = build(bdd, ast)
-    mask = table(ast, n)
-    total, marg = bdd.marginals(u, w)
-    assert close(total, brute_wmc(mask, n, w))
-    for i in range(n):
-        assert close(marg[i], brute_wmc(mask, n, w, extra=i))
-    total2, d_false, d_true = bdd.gradient(u, w)
-    assert close(total2, total)
-    for i in range(n):  # W is multilinear: the derivative fixes (w_false, w_true)
-        at_true = [*w[:i], (0.0, 1.0), *w[i + 1 :]]
-        at_false = [*w[:i], (1.0, 0.0), *w[i + 1 :]]
-        assert close(d_true[i], brute_wmc(mask, n, at_true))
-        assert close(d_false[i], brute_wmc(mask, n, at_false))
-
-
-@SETTINGS
 @given(problems(count=3))
 def test_collect_keeps_functions_and_canonicity(problem: tuple[int, list[tuple]]) -> None:
     n, asts = problem
@@ -311,12 +288,6 @@ def test_gap_products(factors: list[float], data: st.DataObject) -> None:
     a = data.draw(st.integers(0, n))
     b = data.draw(st.integers(a, n))
     assert close(gaps.product(a, b), math.prod(factors[a:b]))
-    flows = {(a, b): 1.5}
-    expected = [
-        1.5 * math.prod(factors[j] for j in range(a, b) if j != k) if a <= k < b else 0.0
-        for k in range(n)
-    ]
-    assert all(close(x, y) for x, y in zip(gaps.exclusive_sums(flows), expected, strict=True))
 
 
 # ------------------------------------------------------------------------ unit tests
@@ -449,9 +420,7 @@ def test_big_conjunction_and_disjunction(big: tuple[BDD, list[int]]) -> None:
     assert bdd.wmc(conj, w) == 0.5**BIG  # underflows to 0.0, but no RecursionError
     w = [(1.0, 1.0)] * (BIG - 1) + [(1.0, 0.0)]
     assert bdd.wmc(conj, w) == 0.0
-    total, marg = bdd.marginals(disj, [(0.9999, 0.0001)] * BIG)
-    assert math.isclose(total, 1 - 0.9999**BIG)
-    assert math.isclose(marg[0], 0.0001)
+    assert math.isclose(bdd.wmc(disj, [(0.9999, 0.0001)] * BIG), 1 - 0.9999**BIG)
     assert bdd.restrict(conj, {0: True}) == bdd.conjoin(xs[1:])
     assert bdd.restrict(disj, {BIG - 1: False}) == bdd.disjoin(xs[:-1])
     assert bdd.to_dot([conj]).count("shape=circle") == BIG
@@ -474,12 +443,11 @@ def test_big_chain_formula(big: tuple[BDD, list[int]]) -> None:
     for i in reversed(range(BIG - 1)):
         r = bdd.ite(xs[i], r, xs[i + 1])
     assert bdd.evaluate(r, [True] * BIG)
-    total, marg = bdd.marginals(r, [(0.5, 0.5)] * BIG)
-    assert 0.0 < total < 1.0 and len(marg) == BIG
+    assert 0.0 < bdd.wmc(r, [(0.5, 0.5)] * BIG) < 1.0
 
 
 def test_random_formulas_over_many_variables() -> None:
-    """A larger smoke test: random clause set, WMC vs sat_count and marginals."""
+    """A larger smoke test: random clause set, WMC vs sat_count."""
     rng = random.Random(7)
     n = 30
     bdd = manager(n)
@@ -491,9 +459,9 @@ def test_random_formulas_over_many_variables() -> None:
     count = bdd.sat_count(f)
     assert count > 0
     assert math.isclose(bdd.wmc(f, [(1.0, 1.0)] * n), count)
-    total, marg = bdd.marginals(f, [(1.0, 1.0)] * n)
     for i in itertools.islice(range(n), 5):
-        assert math.isclose(marg[i], bdd.sat_count(bdd.apply_and(f, bdd.var(i))))
+        with_i = bdd.wmc(bdd.apply_and(f, bdd.var(i)), [(1.0, 1.0)] * n)
+        assert math.isclose(with_i, bdd.sat_count(bdd.apply_and(f, bdd.var(i))))
 
 
 def test_node_limit_stops_a_growing_compilation():

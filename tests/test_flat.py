@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from doorlog import Program
 from doorlog.kc.bdd import BDD
 from doorlog.kc.bdd_compiler import bdd_to_nnf
-from doorlog.kc.nnf import AND, OR
+from doorlog.kc.nnf import AND, LIT_FALSE, OR
 from doorlog.lfi import learn
 
 
@@ -55,10 +55,15 @@ def test_batched_counts_and_marginals_match_the_bdd(case, data):
         assert flat.wmc_batch(w1[r:r + 1], w0[r:r + 1])[0] == pytest.approx(counts[r],
                                                                           abs=1e-15)
         if expected > 1e-12:
-            total, with_true = bdd.marginals(f, pairs)
-            assert marginals[r] == pytest.approx(np.array(with_true) / total, abs=1e-9)
+            with_true = [bdd.wmc(bdd.apply_and(f, bdd.var(i)), pairs) for i in range(n)]
+            assert marginals[r] == pytest.approx(np.array(with_true) / expected, abs=1e-9)
         elif log_z[r] == -np.inf:
             assert expected == 0 and np.isnan(marginals[r]).all()
+
+
+def variables(nnf, root: int) -> set[int]:
+    """The variables of the literals below ``root``."""
+    return {nnf.vars[n] for n in nnf.below([root]) if nnf.kinds[n] <= LIT_FALSE}
 
 
 @settings(max_examples=100, deadline=None)
@@ -69,14 +74,14 @@ def test_bdd_to_nnf_is_smooth_decomposable_deterministic(case):
     root = roots["f"]
     if root == nnf.false:
         return
-    assert nnf.variables(root) == set(range(n))  # smooth at the root
+    assert variables(nnf, root) == set(range(n))  # smooth at the root
     for node in nnf.below([root]):
         kids = nnf.children[node]
         if nnf.kinds[node] == OR and kids:
-            scopes = [nnf.variables(k) for k in kids]
+            scopes = [variables(nnf, k) for k in kids]
             assert all(s == scopes[0] for s in scopes)
         if nnf.kinds[node] == AND and kids:
-            scopes = [nnf.variables(k) for k in kids]
+            scopes = [variables(nnf, k) for k in kids]
             assert sum(map(len, scopes)) == len(set().union(*scopes))
     # determinism: the model count equals the BDD's (no model counted twice)
     flat = nnf.flatten(roots, n)

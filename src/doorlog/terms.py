@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import itertools
 import re
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable
 
 from doorlog.errors import Location
 
@@ -129,9 +129,6 @@ class Term:
         """The predicate this term calls: (functor, arity); quoted atoms are distinct."""
         return (("'" + self.functor) if self.quoted else self.functor, len(self.args))
 
-    def with_args(self, args: tuple[Term_, ...]) -> Term:
-        return Term(self.functor, args, self.quoted, self.location)
-
     def __hash__(self) -> int:
         return self._hash
 
@@ -153,7 +150,6 @@ Term_ = Var | Term | Number | String
 
 NIL = Term("[]")
 TRUE = Term("true")
-FAIL = Term("fail")
 
 
 def _structurally_equal(a: Term, b: Term) -> bool:
@@ -214,16 +210,6 @@ def variables(term: Term_) -> list[Var]:
         elif type(t) is Term and t.args:
             stack.extend(reversed(t.args))
     return list(seen)
-
-
-def subterms(term: Term_) -> Iterator[Term_]:
-    """Every subterm, depth first."""
-    stack = [term]
-    while stack:
-        t = stack.pop()
-        yield t
-        if type(t) is Term:
-            stack.extend(reversed(t.args))
 
 
 # --- printing ----------------------------------------------------------------

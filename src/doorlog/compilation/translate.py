@@ -7,8 +7,9 @@ encoding: head i is a variable with weight (1, p_i), a "none" variable weighs
 (1, 1 - sum p_i) when the heads reached sum to less than 1, and exactly one
 variable of the group is true.
 
-Each variable's label says what it stands for (a :data:`Label`); the learner
-and the circuit cache read them, the compilers only print them.
+Each variable's label says what it stands for (a :class:`ChoiceVariable`,
+:class:`ObservedVariable` or :class:`NoneVariable`); the learner and the
+circuit cache read them, the compilers only print them.
 
 >>> from doorlog.grounding.ground_program import GroundProgram
 >>> gp = GroundProgram()
@@ -64,9 +65,6 @@ class NoneVariable:
 
     def __str__(self) -> str:
         return f"none({self.group})"
-
-
-Label = ChoiceVariable | ObservedVariable | NoneVariable
 
 
 def formula_for(program: GroundProgram, nodes: list[int], roots: dict[str, Body],

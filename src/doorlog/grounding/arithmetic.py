@@ -147,10 +147,6 @@ _INTEGER_FUNCTIONS: dict[tuple[str, int], Callable[..., int]] = {
     ("msb", 1): _msb,
 }
 
-EVALUABLE = frozenset(_FUNCTIONS) | frozenset(_INTEGER_FUNCTIONS)
-"""Every (name, arity) that ``evaluate`` knows."""
-
-
 # --- evaluation --------------------------------------------------------------------
 
 

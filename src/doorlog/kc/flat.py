@@ -109,9 +109,6 @@ class FlatCircuit:
 
     # --- structure ---------------------------------------------------------------------
 
-    def node_children(self, node: int) -> np.ndarray:
-        return self.child_index[self.starts[node]:self.starts[node + 1]]
-
     def _heights(self) -> np.ndarray:
         """One more than the highest child; leaves 0 (children have smaller ids)."""
         heights = [0] * self.node_count

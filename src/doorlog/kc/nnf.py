@@ -16,8 +16,8 @@ are absorbed, single children are returned, children are deduplicated.
 >>> f = nnf.disjoin([nnf.conjoin([x, y]), nnf.literal(0, False)])
 >>> nnf.conjoin([x, nnf.true]) == x, nnf.disjoin([x, nnf.true]) == nnf.true
 (True, True)
->>> sorted(nnf.variables(f))
-[0, 1]
+>>> nnf.below([f]) == sorted({x, y, nnf.literal(0, False), nnf.conjoin([x, y]), f})
+True
 """
 
 from __future__ import annotations
@@ -85,9 +85,6 @@ class NNF:
                 seen.add(node)
                 stack.extend(self.children[node])
         return sorted(seen)
-
-    def variables(self, root: int) -> set[int]:
-        return {self.vars[n] for n in self.below([root]) if self.kinds[n] <= LIT_FALSE}
 
     def edge_count(self, roots: Iterable[int]) -> int:
         return sum(len(self.children[n]) for n in self.below(roots))

@@ -74,8 +74,6 @@ INFIX: dict[str, Infix] = _infix_table()
 PREFIX: dict[str, Prefix] = _prefix_table()
 """Prefix operators by name."""
 
-MAX_PRIORITY = 1200
-
 
 def is_symbol_operator(name: str) -> bool:
     """True for operators spelled with symbol characters (the lexer splits on these)."""

@@ -17,7 +17,7 @@ Modules, each over the manager's parallel lists (``var``, ``lo``, ``hi``):
 - :mod:`.manager`: the manager and its operators (the documented interface);
 - :mod:`.apply`: the hot loops (AND, ITE, composition) and node construction;
 - :mod:`.walk`: reachability, restriction, compaction, Graphviz;
-- :mod:`.wmc`: weighted and exact model counts, gradients;
+- :mod:`.wmc`: weighted and exact model counts;
 - :mod:`.segments`: segment-tree tiling of a range of levels.
 """
 

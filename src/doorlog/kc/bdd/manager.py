@@ -354,25 +354,6 @@ class BDD:
         w0, w1 = self._split_weights(weights)
         return wmc.wmc_many(self._var, self._lo, self._hi, list(roots), w0, w1)
 
-    def marginals(self, u: int, weights: Any) -> tuple[float, list[float]]:
-        """``(wmc(u), [wmc(u AND x_i) for each variable i])`` in two passes.
-
-        >>> bdd = BDD(); a, b = bdd.var(bdd.add_var()), bdd.var(bdd.add_var())
-        >>> bdd.marginals(bdd.apply_or(a, b), [(0.5, 0.5), (0.5, 0.5)])
-        (0.75, [0.5, 0.5])
-        """
-        total, _, grad_true = self.gradient(u, weights)
-        w1 = self._split_weights(weights)[1]
-        return total, [w * g for w, g in zip(w1, grad_true, strict=True)]
-
-    def gradient(self, u: int, weights: Any) -> tuple[float, list[float], list[float]]:
-        """``(wmc(u), dW/dw_false, dW/dw_true)``: one upward, one downward pass.
-
-        No division is used, so zero weights give exact derivatives.
-        """
-        w0, w1 = self._split_weights(weights)
-        return wmc.gradient(self._var, self._lo, self._hi, u, w0, w1)
-
     def _split_weights(self, weights: Any) -> tuple[list[float], list[float]]:
         """Two float lists (w_false, w_true) over exactly the declared variables."""
         n = self.num_vars

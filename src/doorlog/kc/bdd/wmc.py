@@ -17,8 +17,8 @@ factor is tested before a term's other factors are multiplied in, so a gap
 product that overflows to inf next to a zero weight yields 0, not nan.
 
 Every pass is one loop over an explicit stack.  The arithmetic lives only in
-:func:`_upward` and :func:`gradient`, so a scaled or log-space semiring can be
-added by replacing those two loops.
+:func:`_upward`, so a scaled or log-space semiring can be added by replacing
+that loop.
 
 >>> var, lo, hi = [1, 0], [0, 0], [0, 1]   # n = 1; node 2 is the variable x0
 >>> wmc_many(var, lo, hi, [2, 3, 1], [0.25], [0.5])
@@ -35,16 +35,13 @@ from .segments import tiling, tree_size
 class GapProducts:
     """Products of ``f_k = w_false[k] + w_true[k]`` over ranges of levels.
 
-    A bottom-up segment tree (:mod:`.segments`): ``tree[size + k] = f_k`` and each inner node is
-    the product of its two children.  :meth:`product` multiplies O(log n)
-    blocks (memoised per range); :meth:`exclusive_sums` spreads weighted ranges
-    back to single levels with ``prod_{j != k} f_j`` factors, for gradients.
+    A bottom-up segment tree (:mod:`.segments`): ``tree[size + k] = f_k``
+    and each inner node is the product of its two children.
+    :meth:`product` multiplies O(log n) blocks (memoised per range).
 
     >>> gp = GapProducts([2.0, 3.0, 0.0, 5.0])
     >>> gp.product(0, 2), gp.product(1, 4), gp.product(3, 3)
     (6.0, 0.0, 1.0)
-    >>> gp.exclusive_sums({(0, 2): 1.0})
-    [3.0, 2.0, 0.0, 0.0]
     """
 
     def __init__(self, factors: Sequence[float]) -> None:
@@ -72,35 +69,6 @@ class GapProducts:
                 r *= tree[node]
             self._memo[key] = r
         return r
-
-    def exclusive_sums(self, flows: dict[tuple[int, int], float]) -> list[float]:
-        """``out[k] = sum(F * prod(f_j for j in range(a, b) if j != k))``.
-
-        Summed over the ``(a, b) -> F`` entries with ``a <= k < b``: the
-        derivative of ``F * product(a, b)`` with respect to each ``f_k``.  Each
-        range adds to its O(log n) blocks times the other blocks' product; one
-        top-down sweep then pushes block sums to leaves times sibling products.
-        """
-        tree = self.tree
-        acc = [0.0] * len(tree)
-        for (a, b), flow in flows.items():
-            if flow == 0.0 or b <= a:
-                continue
-            blocks = tiling(a, b, self.size)
-            m = len(blocks)
-            prefix = [1.0] * (m + 1)
-            for t in range(m):
-                prefix[t + 1] = prefix[t] * tree[blocks[t]]
-            suffix = 1.0
-            for t in range(m - 1, -1, -1):
-                acc[blocks[t]] += flow * prefix[t] * suffix
-                suffix *= tree[blocks[t]]
-        for node in range(1, self.size):
-            x = acc[node]
-            if x:
-                acc[2 * node] += x * tree[2 * node + 1]
-                acc[2 * node + 1] += x * tree[2 * node]
-        return acc[self.size : self.size + self.n]
 
 
 def _upward(
@@ -186,68 +154,6 @@ def wmc_many(
     gaps = GapProducts(_factors(w0, w1))
     val, _ = _upward(var, lo, hi, roots, w0, w1, gaps)
     return [val[s] * gaps.product(0, var[s >> 1]) if val[s] else 0.0 for s in roots]
-
-
-def gradient(
-    var: list[int],
-    lo: list[int],
-    hi: list[int],
-    root: int,
-    w0: Sequence[float],
-    w1: Sequence[float],
-) -> tuple[float, list[float], list[float]]:
-    """``(W, dW/dw_false, dW/dw_true)`` for ``W = wmc(root)``: reverse mode.
-
-    ``adj[s]`` is dW/d val[s], pushed parent-to-child in reverse post-order.
-    Skipped variables receive ``flow * prod(other gap factors)`` through
-    :meth:`GapProducts.exclusive_sums`; both of their derivatives are equal.
-    Since W is multilinear, ``w_true[i] * dW/dw_true[i] = wmc(root AND x_i)``.
-    """
-    n = var[0]
-    gaps = GapProducts(_factors(w0, w1))
-    gap = gaps.product
-    val, order = _upward(var, lo, hi, [root], w0, w1, gaps)
-    top = var[root >> 1]
-    total = val[root] * gap(0, top) if val[root] else 0.0
-    g0 = [0.0] * n
-    g1 = [0.0] * n
-    flows: dict[tuple[int, int], float] = {}
-    if top > 0 and val[root]:
-        flows[(0, top)] = val[root]
-    adj: dict[int, float] = {root: gap(0, top)}
-    for s in reversed(order):
-        a = adj.pop(s, 0.0)
-        if not a:
-            continue
-        i = s >> 1
-        c = s & 1
-        v = var[i]
-        low = lo[i] ^ c
-        high = hi[i] ^ c
-        x, y = val[low], val[high]
-        lv, hv = var[low >> 1], var[high >> 1]
-        gl, gh = gap(v + 1, lv), gap(v + 1, hv)
-        wl, wh = w0[v], w1[v]
-        # Zero factors are tested first, as in _upward, so no 0 * inf.
-        if x:
-            g0[v] += a * x * gl
-            if wl and lv > v + 1:
-                key = (v + 1, lv)
-                flows[key] = flows.get(key, 0.0) + a * wl * x
-        if y:
-            g1[v] += a * y * gh
-            if wh and hv > v + 1:
-                key = (v + 1, hv)
-                flows[key] = flows.get(key, 0.0) + a * wh * y
-        if wl and gl and low > 1:
-            adj[low] = adj.get(low, 0.0) + a * wl * gl
-        if wh and gh and high > 1:
-            adj[high] = adj.get(high, 0.0) + a * wh * gh
-    for k, extra in enumerate(gaps.exclusive_sums(flows)):
-        if extra:
-            g0[k] += extra
-            g1[k] += extra
-    return total, g0, g1
 
 
 def count_models(var: list[int], lo: list[int], hi: list[int], root: int, n: int) -> int:
