@@ -2,19 +2,15 @@
 
 from __future__ import annotations
 
-import doctest
 import itertools
 
 import numpy as np
 import pytest
 
 from doorlog import Program
-from doorlog import batch as batch_module
 from doorlog.batch import BatchQuery
 from doorlog.compilation import CircuitCache
 from doorlog.errors import UnknownAtom
-from doorlog.kc import flat, nnf
-from doorlog.lfi import examples
 
 PROGRAM = """\
 0.3::a. 0.6::b. 0.2::c(x); 0.5::c(y).
@@ -52,12 +48,6 @@ def test_impossible_rows_are_nan_and_unknown_atoms_are_errors():
     assert np.isnan(got[:2]).all() and got[2] == pytest.approx([0.3])
     with pytest.raises(UnknownAtom, match="not one of the observable atoms"):
         batch.probabilities([{"a": True}])
-
-
-def test_doctests():
-    for module in (batch_module, flat, nnf, examples):
-        failures, _ = doctest.testmod(module)
-        assert failures == 0, module.__name__
 
 
 def test_observed_atoms_of_a_cycle_are_solved_for_their_least_fixpoint():

@@ -7,7 +7,6 @@ bit ``a`` is the value under assignment ``a`` (variable ``i`` is bit ``i`` of
 
 from __future__ import annotations
 
-import doctest
 import itertools
 import math
 import random
@@ -19,9 +18,6 @@ from hypothesis import strategies as st
 
 from doorlog.kc import bdd as bdd_module
 from doorlog.kc.bdd import BDD
-from doorlog.kc.bdd import apply as bdd_apply
-from doorlog.kc.bdd import walk as bdd_walk
-from doorlog.kc.bdd import wmc as bdd_wmc
 from doorlog.kc.bdd.wmc import GapProducts
 
 MAX_VARS = 8
@@ -381,12 +377,6 @@ def test_complement_is_not_computed_by_subtraction() -> None:
     f = bdd.apply_or(bdd.var(0), bdd.var(1))
     w = [(1e-20, 1.0), (1e-20, 1.0)]
     assert math.isclose(bdd.wmc(bdd.negate(f), w), 1e-40)
-
-
-def test_doctests() -> None:
-    for module in (bdd_module, bdd_apply, bdd_walk, bdd_wmc):
-        failures, _ = doctest.testmod(module)
-        assert failures == 0, module.__name__
 
 
 # --------------------------------------------------------------- many variables

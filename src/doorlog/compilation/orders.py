@@ -124,14 +124,14 @@ def _centre_of_gravity(order: list[int], groups: list[set[int]]) -> list[int]:
     them: FORCE would pull them to the middle, the least span, but every
     group above a hub then has to be remembered once per value of the hub.
     """
-    groups = [list(g) for g in groups]
+    members = [list(g) for g in groups]
     position = {node: i for i, node in enumerate(order)}
-    hubs = _hubs(groups)
-    best, best_span = order, _span(position, groups)
+    hubs = _hubs(members)
+    best, best_span = order, _span(position, members)
     for _ in range(PLACEMENT_ROUNDS):
         total = dict.fromkeys(position, 0.0)
         count = dict.fromkeys(position, 0)
-        for group in groups:
+        for group in members:
             centre = sum(position[v] for v in group) / len(group)
             for v in group:
                 total[v] += centre
@@ -139,7 +139,7 @@ def _centre_of_gravity(order: list[int], groups: list[set[int]]) -> list[int]:
         moved = sorted(position, key=lambda v: (
             total[v] / count[v] if count[v] and v not in hubs else position[v], position[v]))
         position = {node: i for i, node in enumerate(moved)}
-        span = _span(position, groups)
+        span = _span(position, members)
         if span < best_span:
             best, best_span = moved, span
     return best

@@ -22,6 +22,7 @@ from doorlog.kc.nnf import NNF
 
 if TYPE_CHECKING:  # numpy is imported on first batched use: see ``Circuit.flat``
     import numpy as np
+    from numpy.typing import ArrayLike
 
     from doorlog.kc.flat import FlatCircuit
 
@@ -88,12 +89,12 @@ class Circuit(ABC):
         nnf, roots = self.to_nnf()
         return nnf.flatten(roots, self.formula.variable_count)
 
-    def wmc_batch(self, w_true, w_false=None, root: str | None = None,
-                  log: bool = False) -> np.ndarray:
+    def wmc_batch(self, w_true: ArrayLike, w_false: ArrayLike | None = None,
+                  root: str | None = None, log: bool = False) -> np.ndarray:
         """One root's count for each row of weights; see :meth:`FlatCircuit.wmc_batch`."""
         return self.flat.wmc_batch(w_true, w_false, root, log)
 
-    def marginals_batch(self, w_true, w_false=None,
+    def marginals_batch(self, w_true: ArrayLike, w_false: ArrayLike | None = None,
                         root: str | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(ln count, P(variable | root)) per row; see :meth:`FlatCircuit.marginals_batch`."""
         return self.flat.marginals_batch(w_true, w_false, root)

@@ -32,12 +32,14 @@ model counts and for the marginals of all variables to be read off the leaves.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from doorlog.kc.nnf import AND, LIT_FALSE, LIT_TRUE, NNF
+from doorlog.errors import InvalidArgument
+from doorlog.kc.nnf import AND, LIT_FALSE, LIT_TRUE, NNF, unknown_root
 
 CHUNK_CELLS = 1 << 22
 """Rows are evaluated in chunks so that one (nodes or edges) x rows array stays this small."""
@@ -162,16 +164,19 @@ class FlatCircuit:
     def _root(self, root: str | None) -> int:
         if root is None:
             if len(self.roots) != 1:
-                raise ValueError(f"Name a root: this circuit has {sorted(self.roots)}")
+                raise InvalidArgument(f"Name a root: this circuit has {sorted(self.roots)}")
             return next(iter(self.roots.values()))
+        if root not in self.roots:
+            raise unknown_root(root, self.roots)
         return self.roots[root]
 
-    def _log_weights(self, w_true, w_false) -> tuple[np.ndarray, np.ndarray]:
+    def _log_weights(self, w_true: ArrayLike,
+                     w_false: ArrayLike | None) -> tuple[np.ndarray, np.ndarray]:
         w1 = np.atleast_2d(np.asarray(w_true, dtype=float))
         w0 = 1.0 - w1 if w_false is None else np.atleast_2d(np.asarray(w_false, dtype=float))
         if w1.shape != w0.shape or w1.shape[1] != self.num_vars:
-            raise ValueError(f"Weights must have shape (rows, {self.num_vars}); got "
-                             f"{w1.shape} and {w0.shape}")
+            raise InvalidArgument(f"Weights must have shape (rows, {self.num_vars}); got "
+                                  f"{w1.shape} and {w0.shape}")
         with np.errstate(divide="ignore"):
             return np.log(w1), np.log(w0)
 
@@ -179,7 +184,7 @@ class FlatCircuit:
         """Log values for callers: anything near ``LOG_ZERO`` is ``-inf``."""
         return np.where(values < LOG_ZERO / 2, -np.inf, values)
 
-    def _chunks(self, rows: int):
+    def _chunks(self, rows: int) -> Iterator[slice]:
         size = max(1, CHUNK_CELLS // max(1, self.node_count, self.edge_count))
         for start in range(0, rows, size):
             yield slice(start, min(rows, start + size))
@@ -188,15 +193,15 @@ class FlatCircuit:
                 roots: list[str] | None = None) -> np.ndarray:
         """ln WMC of each named root (columns) for each row of log weights."""
         names = list(self.roots) if roots is None else roots
-        nodes = [self.roots[name] for name in names]
+        nodes = [self._root(name) for name in names]
         out = np.empty((len(log_w1), len(nodes)))
         for rows in self._chunks(len(log_w1)):
             values = self._upward(log_w1[rows], log_w0[rows])
             out[rows] = self._values(values[nodes].T)
         return out
 
-    def wmc_batch(self, w_true, w_false=None, root: str | None = None,
-                  log: bool = False) -> np.ndarray:
+    def wmc_batch(self, w_true: ArrayLike, w_false: ArrayLike | None = None,
+                  root: str | None = None, log: bool = False) -> np.ndarray:
         """Weighted model count of one root for each row of weights.
 
         ``w_true`` and ``w_false`` have shape (rows, num_vars); ``w_false``
@@ -211,7 +216,8 @@ class FlatCircuit:
         node = self._root(root)
         return root if root is not None else next(n for n, v in self.roots.items() if v == node)
 
-    def marginals_batch(self, w_true, w_false=None, root: str | None = None):
+    def marginals_batch(self, w_true: ArrayLike, w_false: ArrayLike | None = None,
+                        root: str | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(ln WMC per row, P(variable true | root) per row and variable)."""
         return self.log_marginals(*self._log_weights(w_true, w_false), self._root(root))
 
@@ -231,7 +237,8 @@ class FlatCircuit:
             marginals[rows] = self._leaf_marginals(values, flow, root, log_w1[rows].shape)
         return log_z, marginals
 
-    def _leaf_marginals(self, values, flow, root, shape) -> np.ndarray:
+    def _leaf_marginals(self, values: np.ndarray, flow: np.ndarray, root: int,
+                        shape: tuple[int, ...]) -> np.ndarray:
         marginals = np.zeros((self.num_vars, shape[0]))
         marginals[self.vars[self._pos]] = flow[self._pos]
         marginals = marginals.T
@@ -285,4 +292,5 @@ def _share(values: np.ndarray, parents: np.ndarray, children: np.ndarray,
     """exp(child - parent) on edges from ORs, 1 on edges from ANDs."""
     if not from_or.any():
         return np.ones((len(parents), 1))
-    return np.exp((values[children] - values[parents]) * from_or[:, None])
+    shares: np.ndarray = np.exp((values[children] - values[parents]) * from_or[:, None])
+    return shares

@@ -23,8 +23,13 @@ True
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
+from typing import TYPE_CHECKING
 
+from doorlog.errors import InvalidArgument
 from doorlog.kc.bdd.walk import dot_escape
+
+if TYPE_CHECKING:  # numpy is imported on first flattening
+    from doorlog.kc.flat import FlatCircuit
 
 LIT_TRUE, LIT_FALSE, AND, OR = 0, 1, 2, 3
 """Node kinds: a positive literal, a negative literal, a conjunction, a disjunction."""
@@ -38,7 +43,7 @@ class NNF:
         self.vars: list[int] = []
         """The variable of a literal node; -1 for gates."""
         self.children: list[tuple[int, ...]] = []
-        self._unique: dict[tuple, int] = {}
+        self._unique: dict[tuple[int, int, tuple[int, ...]], int] = {}
         self.false = self._node(OR, -1, ())
         self.true = self._node(AND, -1, ())
 
@@ -89,7 +94,7 @@ class NNF:
     def edge_count(self, roots: Iterable[int]) -> int:
         return sum(len(self.children[n]) for n in self.below(roots))
 
-    def flatten(self, roots: Mapping[str, int], num_vars: int):
+    def flatten(self, roots: Mapping[str, int], num_vars: int) -> FlatCircuit:
         """The circuit below ``roots`` as numpy arrays, for batched evaluation."""
         from doorlog.kc.flat import FlatCircuit
 
@@ -114,3 +119,8 @@ class NNF:
             lines.append(f'  "{dot_escape(name)}" -> n{node};')
         lines.append("}")
         return "\n".join(lines) + "\n"
+
+
+def unknown_root(root: str, roots: Iterable[str]) -> InvalidArgument:
+    """The error for a root name that a circuit does not have."""
+    return InvalidArgument(f"No root named {root!r}; this circuit has {sorted(roots)}")

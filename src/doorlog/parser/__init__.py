@@ -1,8 +1,9 @@
 """Reading ProbLog program text into doorlog terms.
 
 ``parse_program`` returns the clauses of a program; ``parse_term`` reads one
-term for the Python API.  Both raise only ``doorlog.errors.ParseError`` (or its
-subclass ``UnmatchedCharacter``), located at the offending token.
+term for the Python API.  Bad text raises ``doorlog.errors.ParseError`` (or its
+subclass ``UnmatchedCharacter``), located at the offending token; anything
+else that escapes is a bug in the parser, and is not disguised as bad input.
 """
 
 from __future__ import annotations
@@ -22,24 +23,16 @@ def parse_program(text: str, file: str | None = None) -> list[Term_]:
     """
     try:
         return _parse_clauses(text, file)
-    except ParseError:
-        raise
     except RecursionError:
         raise ParseError("Term nesting too deep") from None
-    except Exception as exc:  # a parser bug must still surface as a ParseError
-        raise ParseError(f"Internal parser error: {exc!r}") from exc
 
 
 def parse_term(text: str) -> Term_:
     """One term; the final '.' may be left out."""
     try:
         return _parse_one(text)
-    except ParseError:
-        raise
     except RecursionError:
         raise ParseError("Term nesting too deep") from None
-    except Exception as exc:
-        raise ParseError(f"Internal parser error: {exc!r}") from exc
 
 
 def _parse_clauses(text: str, file: str | None) -> list[Term_]:

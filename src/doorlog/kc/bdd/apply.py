@@ -27,6 +27,7 @@ a node whose two children are both known is built on the spot.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 NO_LIMIT = 1 << 62
@@ -70,8 +71,8 @@ def and_loop(
     hi: list[int],
     unique: dict[tuple[int, int, int], int],
     cache: dict[tuple[int, int], int],
-    f: int,
-    g: int,
+    f_in: int,
+    g_in: int,
     limit: int = NO_LIMIT,
 ) -> tuple[int, int, int]:
     """``(f AND g, cache hits, cache misses)`` for non-trivial ``2 <= f < g``.
@@ -79,7 +80,7 @@ def and_loop(
     Raises ``NodeLimitExceeded`` as soon as the table holds ``limit`` nodes.
     """
     hits = misses = 0
-    stack: list[tuple[int, Any]] = [(f, g)]
+    stack: list[tuple[int, Any]] = [(f_in, g_in)]
     push, pop = stack.append, stack.pop
     results: list[int] = []
     emit, take = results.append, results.pop
@@ -189,9 +190,9 @@ def ite_loop(
     hi: list[int],
     unique: dict[tuple[int, int, int], int],
     cache: dict[tuple[int, int, int], int],
-    f: int,
-    g: int,
-    h: int,
+    f_in: int,
+    g_in: int,
+    h_in: int,
     limit: int = NO_LIMIT,
 ) -> tuple[int, int, int]:
     """``(ite(f, g, h), cache hits, cache misses)`` with normalised triples.
@@ -202,7 +203,7 @@ def ite_loop(
     subproblem, no look-ahead.
     """
     hits = misses = 0
-    stack: list[tuple[int, Any, int]] = [(f, g, h)]
+    stack: list[tuple[int, Any, int]] = [(f_in, g_in, h_in)]
     push, pop = stack.append, stack.pop
     results: list[int] = []
     emit, take = results.append, results.pop
@@ -239,10 +240,10 @@ def ite_loop(
             g ^= 1
             h ^= 1
         key = (f, g, h)
-        r = cache.get(key)
-        if r is not None:
+        hit = cache.get(key)
+        if hit is not None:
             hits += 1
-            emit(r ^ neg)
+            emit(hit ^ neg)
             continue
         misses += 1
         i, j, k = f >> 1, g >> 1, h >> 1
@@ -265,10 +266,10 @@ def compose_loop(
     lo: list[int],
     hi: list[int],
     unique: dict[tuple[int, int, int], int],
-    f: int,
+    f_in: int,
     level: int,
-    g: int,
-    ite: Any,
+    g_in: int,
+    ite: Callable[[int, int, int], int],
     limit: int = NO_LIMIT,
 ) -> int:
     """``f[x := g]`` for the variable ``x`` at ``level``.
@@ -281,7 +282,7 @@ def compose_loop(
     since its entries hold only for this ``x`` and ``g``.
     """
     cache: dict[tuple[int, int], int] = {}
-    stack: list[tuple[int, int, Any]] = [(0, f, g)]
+    stack: list[tuple[int, int, Any]] = [(0, f_in, g_in)]
     push, pop = stack.append, stack.pop
     results: list[int] = []
     emit, take = results.append, results.pop
@@ -302,9 +303,9 @@ def compose_loop(
             emit(f ^ neg)
             continue
         key = (f, g)
-        r = cache.get(key)
-        if r is not None:
-            emit(r ^ neg)
+        hit = cache.get(key)
+        if hit is not None:
+            emit(hit ^ neg)
             continue
         if v == level:
             r = cache[key] = ite(g, hi[i], lo[i])

@@ -9,8 +9,8 @@ d-DNNF (:mod:`doorlog.kc.bdd_compiler.to_nnf`) both tile with it.
 
 >>> tree_size(5)
 8
->>> tiling(1, 6, 8)      # levels 1..5: leaf 9, then the blocks {2, 3} and {4, 5}
-[9, 5, 13, 6]
+>>> tiling(1, 6, 8)      # levels 1..5: leaf 9 (level 1), node 5 (2, 3), node 6 (4, 5)
+[9, 5, 6]
 """
 
 from __future__ import annotations

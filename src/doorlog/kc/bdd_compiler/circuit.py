@@ -14,6 +14,7 @@ approximations much bigger than the answers) and no cycle breaking
 
 from __future__ import annotations
 
+from doorlog.errors import InvalidArgument
 from doorlog.kc import analysis
 from doorlog.kc.analysis import is_cyclic, wrapped_node
 from doorlog.kc.bdd import BDD
@@ -23,7 +24,7 @@ from doorlog.kc.bdd_compiler.to_nnf import bdd_to_nnf
 from doorlog.kc.bdd_compiler.units import compilation_units
 from doorlog.kc.circuit import Circuit, CircuitSize, NodeLimitExceeded, Weights
 from doorlog.kc.formula import Body, Formula
-from doorlog.kc.nnf import NNF
+from doorlog.kc.nnf import NNF, unknown_root
 
 
 class BDDCircuit(Circuit):
@@ -103,6 +104,11 @@ class BDDCircuit(Circuit):
         return levels
 
     def wmc(self, root: str, weights: Weights | None = None) -> float:
+        if root not in self.nodes:
+            raise unknown_root(root, self.nodes)
+        if weights is not None and len(weights) != self.formula.variable_count:
+            raise InvalidArgument(f"Weights for {len(weights)} variables; the formula has "
+                                  f"{self.formula.variable_count}")
         return self.bdd.wmc(self.nodes[root], self._level_weights(weights or self.formula.weights))
 
     def size(self) -> CircuitSize:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import bisect
 from collections.abc import Iterable, Sequence
 
+from doorlog.errors import InvalidArgument
 from doorlog.kc.bdd import BDD
 from doorlog.kc.bdd.segments import tiling, tree_size
 from doorlog.kc.nnf import NNF
@@ -43,7 +44,7 @@ def bdd_to_nnf(bdd: BDD, roots: dict[str, int], num_vars: int,
         level, low, high = bdd.succ(u)
         k = variable_at.get(level)
         if k is None:
-            raise ValueError("a root depends on a variable outside the formula")
+            raise InvalidArgument("A root depends on a BDD level outside the formula's variables")
         image[u] = nnf.disjoin([
             nnf.conjoin([negative[k], smooth(k + 1, variables_above(level_of(low))),
                          image[low]]),

@@ -29,12 +29,17 @@ encodings, both of functional gates:
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from doorlog.kc import analysis
 from doorlog.kc.formula import Formula
 
 TRUE, FALSE = -1, -2
+CyclicBodies = dict[int, list[tuple[int, list[int]]]]
+"""Per atom of a cyclic set, its bodies as (literal of the rest, atoms of the set)."""
+CopyKey = tuple[int, frozenset[int]]
+"""A copy of an atom in proof unfolding: (atom, the ancestors it may not use)."""
 PAIRWISE_LIMIT = 6
 """Exactly-one groups up to this size forbid pairs directly; larger ones use a prefix-OR chain."""
 
@@ -118,7 +123,7 @@ class _Encoder:
 
     # --- gates ---------------------------------------------------------------------
 
-    def conj(self, lits) -> int:
+    def conj(self, lits: Iterable[int]) -> int:
         """The literal of the conjunction: a constant, a single literal or a (shared) gate."""
         kept: set[int] = set()
         for lit in lits:
@@ -140,7 +145,7 @@ class _Encoder:
             self.next_var += 1
         return gate
 
-    def disj(self, lits) -> int:
+    def disj(self, lits: Iterable[int]) -> int:
         return self.conj([lit ^ 1 for lit in lits]) ^ 1
 
     def literal(self, lit: int) -> int:
@@ -172,7 +177,7 @@ class _Encoder:
             copies = _Unfolding(self, bodies).solve(targets)
             self.atoms.update(copies if copies is not None else self._unroll(scc, bodies))
 
-    def _cyclic_bodies(self, scc: list[int]) -> dict[int, list[tuple[int, list[int]]]]:
+    def _cyclic_bodies(self, scc: list[int]) -> CyclicBodies:
         """Per atom of the set, its bodies as (literal of the rest, atoms of the set)."""
         members = set(scc)
         bodies = {}
@@ -185,7 +190,7 @@ class _Encoder:
             bodies[atom] = split
         return bodies
 
-    def _unroll(self, scc: list[int], bodies) -> dict[int, int]:
+    def _unroll(self, scc: list[int], bodies: CyclicBodies) -> dict[int, int]:
         """Stages of the consequence operator over the set, until they repeat or reach n."""
         stage = dict.fromkeys(scc, FALSE)
         for _ in range(len(scc)):
@@ -237,8 +242,8 @@ class _Encoder:
                 result.clauses.append(lits)
             used += lits
         for name, body in self.formula.roots.items():
-            lits = [self.literal(lit) for lit in body]
-            kept = None if FALSE in lits else sorted({lit for lit in lits if lit != TRUE})
+            assumed = [self.literal(lit) for lit in body]
+            kept = None if FALSE in assumed else sorted({lit for lit in assumed if lit != TRUE})
             result.roots[name] = kept
             used += kept or []
         self._gate_clauses(used, result)
@@ -272,14 +277,14 @@ class _Unfolding:
     gives up (None) past the budgets, since the copies can be exponential.
     """
 
-    def __init__(self, encoder: _Encoder, bodies: dict[int, list[tuple[int, list[int]]]]):
+    def __init__(self, encoder: _Encoder, bodies: CyclicBodies):
         self.encoder = encoder
         self.bodies = bodies
         self.successors = {atom: {b for _, inside in split for b in inside}
                            for atom, split in bodies.items()}
         self.work = 0
 
-    def _key(self, atom: int, blocked: frozenset[int]) -> tuple[int, frozenset[int]]:
+    def _key(self, atom: int, blocked: frozenset[int]) -> CopyKey:
         seen = {atom}
         stack = [atom]
         border = set()
@@ -297,9 +302,9 @@ class _Unfolding:
         """The literal of each target atom, or None past the budgets."""
         limits = self.encoder.unfold
         budget = limits.copies + limits.copies_per_atom * len(self.bodies)
-        copies: dict[tuple[int, frozenset[int]], int] = {}
-        children: dict[tuple[int, frozenset[int]], list] = {}
-        stack = [(atom, frozenset()) for atom in targets]
+        copies: dict[CopyKey, int] = {}
+        children: dict[CopyKey, list[tuple[int, list[CopyKey | None]]]] = {}
+        stack: list[CopyKey] = [(atom, frozenset()) for atom in targets]
         while stack:
             key = stack[-1]
             if key in copies:

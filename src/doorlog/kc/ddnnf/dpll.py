@@ -51,10 +51,17 @@ construction), so depth is bounded by memory, not by Python's recursion limit.
 from __future__ import annotations
 
 from array import array
+from collections.abc import Generator, Iterable
+from typing import Any
 
 from doorlog.kc.circuit import NodeLimitExceeded
 from doorlog.kc.ddnnf.cnf import CNF
 from doorlog.kc.nnf import NNF
+
+Component = tuple[bytes, list[int], list[int], int]
+"""A component: (cache key, clause ids, variables, branching variable)."""
+Search = Generator[Component, int, int]
+"""A search step: yields the components it needs, is sent their nodes, returns its node."""
 
 JW_SHIFT = 24
 """A clause of ``k`` residual literals adds ``2 ** (JW_SHIFT - k)`` (0 past the shift)."""
@@ -89,7 +96,7 @@ class DPLLCompiler:
         self.lit_nodes = [nnf.literal(lit >> 1, not lit & 1) for lit in range(2 * inputs)]
         self.smooth_nodes = [nnf.disjoin([self.lit_nodes[2 * v], self.lit_nodes[2 * v + 1]])
                              for v in range(inputs)]
-        self.cache: dict[tuple, int] = {}
+        self.cache: dict[bytes, int] = {}
         longest = max((len(c) for c in cnf.clauses), default=0)
         self.jw = [1 << max(0, JW_SHIFT - k) if k <= JW_SHIFT else 0 for k in range(longest + 1)]
         self.stamp = 0
@@ -106,7 +113,7 @@ class DPLLCompiler:
         self._use(clauses)
         stack = [self._branch(self.cnf.units + assumptions, clauses,
                               range(self.cnf.input_count))]
-        value = None
+        value: Any = None  # None starts a fresh step; a node resumes a waiting one
         while stack:
             try:
                 component = stack[-1].send(value)
@@ -116,6 +123,7 @@ class DPLLCompiler:
                 continue
             stack.append(self._component(component))
             value = None
+        assert isinstance(value, int)  # the root's step returned its node
         return value
 
     def _use(self, clause_ids: list[int]) -> None:
@@ -124,9 +132,11 @@ class DPLLCompiler:
             return
         self._in_use = tuple(clause_ids)
         lit_count = 2 * self.cnf.var_count
-        self.implications = implications = [[] for _ in range(lit_count)]
-        self.occurrences = occurrences = [[] for _ in range(lit_count)]
-        self.var_occurrences = var_occurrences = [[] for _ in range(self.cnf.var_count)]
+        implications: list[list[int]] = [[] for _ in range(lit_count)]
+        occurrences: list[list[int]] = [[] for _ in range(lit_count)]
+        var_occurrences: list[list[int]] = [[] for _ in range(self.cnf.var_count)]
+        self.implications, self.occurrences = implications, occurrences
+        self.var_occurrences = var_occurrences
         for cid in clause_ids:
             clause = self.clauses[cid]
             for lit in clause:
@@ -173,7 +183,7 @@ class DPLLCompiler:
 
     # --- search --------------------------------------------------------------------
 
-    def _component(self, component: tuple):
+    def _component(self, component: Component) -> Search:
         """Generator: the decision node of one component, cached under its key."""
         key, clauses, variables, var = component
         high = yield from self._branch([2 * var], clauses, variables)
@@ -184,7 +194,7 @@ class DPLLCompiler:
             raise NodeLimitExceeded(f"d-DNNF grew past {self.node_limit} nodes")
         return node
 
-    def _branch(self, lits: list[int], clauses, variables):
+    def _branch(self, lits: list[int], clauses: list[int], variables: Iterable[int]) -> Search:
         """Generator: assume ``lits``, propagate, conjoin the sub-components' nodes.
 
         Yields each sub-component missing from the cache and is sent its node.
@@ -261,7 +271,8 @@ class DPLLCompiler:
 
     # --- components ----------------------------------------------------------------
 
-    def _analyse(self, clauses, variables, cut: int) -> tuple[list[tuple], list[int]]:
+    def _analyse(self, clauses: list[int], variables: Iterable[int],
+                 cut: int) -> tuple[list[Component], list[int]]:
         """The components of the unsatisfied ``clauses``, and the free formula variables.
 
         A component is ``(key, clause ids, variables, branching variable)``;
@@ -292,7 +303,7 @@ class DPLLCompiler:
                 and not truth[2 * var] and not truth[2 * var + 1]]
         return components, free
 
-    def _collect(self, first: int, stamp: int, cut: int) -> tuple:
+    def _collect(self, first: int, stamp: int, cut: int) -> Component:
         """The component of active clause ``first``, by search over shared variables."""
         mark, free_of, var_mark = self.clause_mark, self.free_of, self.var_mark
         var_occurrences, jw = self.var_occurrences, self.jw

@@ -1,0 +1,113 @@
+"""The compilation layer and the circuit interface's contracts: attempts, cache, errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from doorlog import InvalidArgument, Program
+from doorlog.compilation import Attempt, CircuitCache, Portfolio, formula_for
+from doorlog.compilation.portfolio import PLAIN, PROBES
+from doorlog.grounding.engine import Grounder
+from doorlog.grounding.ground_program import GroundProgram
+from doorlog.kc.bdd_compiler import BDDCircuit
+from doorlog.kc.circuit import compile
+from doorlog.kc.ddnnf import DDNNFCircuit
+from doorlog.lfi import learn
+from doorlog.lfi.groups import ExampleGroup
+from doorlog.lfi.parameters import find_parameters
+from doorlog.parser import parse_term
+
+CYCLE = ("0.6::e(0,1). 0.4::e(1,0). 0.6::e(1,2). 0.5::e(0,2). 0.3::e(2,0)."
+         " p(X,Y) :- e(X,Y). p(X,Y) :- e(X,Z), p(Z,Y).")
+
+
+def ground(text: str, *atoms: str) -> tuple[GroundProgram, list[int], list[int]]:
+    grounder = Grounder(Program.from_string(text).db)
+    literals = [grounder.literal(parse_term(atom)) for atom in atoms]
+    return grounder.program, grounder.program.relevant_nodes(literals), literals
+
+
+def test_attempts_over_budget_fall_back_to_the_last_and_record_its_order() -> None:
+    program, nodes, (lit,) = ground(CYCLE, "p(0,2)")
+    tight = Portfolio(plain=(Attempt("deepest", 3), Attempt("discovery", 3), Attempt("zipper")))
+    circuit = tight.compile(program, nodes, {"q": (lit,)}, "bdd")
+    plain = Portfolio().compile(program, nodes, {"q": (lit,)}, "bdd")
+    assert (circuit.order, plain.order) == ("zipper", "deepest")
+    # p(0,2): the edge 0->2, or 0->1->2 (the cycle back adds nothing)
+    assert circuit.wmc("q") == pytest.approx(1 - 0.5 * (1 - 0.6 * 0.6), abs=1e-12)
+    assert plain.wmc("q") == pytest.approx(circuit.wmc("q"), abs=1e-12)
+
+
+def test_the_attempts_depend_on_the_compiler_and_on_observed_atoms() -> None:
+    portfolio = Portfolio()
+    assert portfolio.attempts(BDDCircuit, observed=False) == PLAIN
+    assert portfolio.attempts(BDDCircuit, observed=True, prefer="zipper") == (
+        Attempt("zipper", portfolio.preferred_budget), *PROBES)
+    # the d-DNNF's size does not follow the variable order: one unlimited attempt
+    assert portfolio.attempts(DDNNFCircuit, observed=True, prefer="zipper") == PLAIN[-1:]
+
+
+def test_a_portfolio_must_end_without_a_node_limit() -> None:
+    with pytest.raises(InvalidArgument, match="last of the plain attempts"):
+        Portfolio(plain=(Attempt("deepest", 10),))
+    with pytest.raises(InvalidArgument, match="last of the probes attempts"):
+        Portfolio(probes=())
+
+
+def test_a_full_cache_drops_the_least_recently_used_circuit() -> None:
+    cache = CircuitCache(capacity=1)
+    first, second = (Program.from_string(text) for text in ("0.3::a. b :- a.", "0.3::a."))
+    for program, atom in ((first, "b"), (second, "a"), (first, "b")):
+        grounder = Grounder(program.db)
+        lit = grounder.literal(parse_term(atom))
+        nodes = grounder.program.relevant_nodes([lit])
+        cache.compile(grounder.program, nodes, {"q": (lit,)}, "bdd")
+    assert cache.compilations == 3 and len(cache) == 1
+
+
+@pytest.mark.parametrize("knowledge", ["bdd", "ddnnf"])
+def test_circuits_reject_unknown_roots_and_weights_of_the_wrong_size(knowledge: str) -> None:
+    program, nodes, (lit,) = ground(CYCLE, "p(0,2)")
+    circuit = compile(formula_for(program, nodes, {"q": (lit,)}), knowledge)
+    with pytest.raises(InvalidArgument, match="No root named 'r'"):
+        circuit.wmc("r")
+    with pytest.raises(InvalidArgument):
+        circuit.wmc("q", [(0.5, 0.5)])
+    with pytest.raises(InvalidArgument, match="No root named 'r'"):
+        circuit.wmc_batch(np.full((1, circuit.formula.variable_count), 0.5), root="r")
+    with pytest.raises(InvalidArgument, match="shape"):
+        circuit.wmc_batch(np.full((1, 1), 0.5), root="q")
+
+
+def test_an_extended_ground_program_leaves_the_original_as_it_was() -> None:
+    program, _, (lit,) = ground("0.3::a. b :- a.", "b")
+    before = (dict(program.bodies), dict(program.atom_labels))
+    copy = program.extended()
+    extra = copy.atom_node("extra")
+    copy.add_body(extra, (lit,))
+    assert (dict(program.bodies), dict(program.atom_labels)) == before
+    assert extra not in program.bodies and copy.choices is program.choices
+
+
+def test_example_groups_add_their_body_atoms_to_their_own_programs() -> None:
+    model = Program.from_string("t(_)::h(X) :- b(X), c. 0.5::b(1). 0.5::b(2). 0.5::c.")
+    parameters, _ = find_parameters(model.db)
+    grounder = Grounder(model.db, learnable={i: p.value for i, p in parameters.items()})
+    shared = grounder.program
+    groups = []
+    for atom in ("h(1)", "h(2)"):
+        lit = grounder.literal(parse_term(atom))
+        groups.append(ExampleGroup(shared, (lit,), np.array([[1]], dtype=np.int8),
+                                   np.ones(1), [[atom]], parameters, "bdd", CircuitCache()))
+    assert not any(isinstance(label, tuple) and label[0] == "$lfi_body"
+                   for label in shared.atom_labels.values())
+    assert all(group.program is not shared for group in groups)
+
+
+def test_a_program_from_a_string_gets_its_learnt_text() -> None:
+    text = "% prior\nt(0.5)::a.\n"
+    result = learn(Program.from_string(text), [{"a": True}, {"a": True}, {"a": False}])
+    assert result.program_text == f"% prior\n{result.weights['a']!r}::a.\n"
+    named = learn(Program.from_string(text, name="model.pl"), [{"a": True}])
+    assert named.program_text == "% prior\n1.0::a.\n"

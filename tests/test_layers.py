@@ -1,0 +1,146 @@
+"""The import rules of CONTRIBUTING.md: every layer imports only the layers below it.
+
+Imports are read with ``ast`` from the source of every module under
+``src/doorlog`` -- module-level, inside functions (lazy imports) and under
+``TYPE_CHECKING`` alike -- so a rule cannot be dodged by importing late.
+"""
+
+from __future__ import annotations
+
+import ast
+import pathlib
+import sys
+
+import pytest
+
+SRC = pathlib.Path(__file__).resolve().parents[1] / "src"
+
+LAYERS: dict[str, tuple[tuple[str, ...], frozenset[str]]] = {
+    # layer: (its modules, by prefix; the layers it may import besides itself)
+    "base": (("doorlog.errors", "doorlog.files"), frozenset()),
+    "syntax": (("doorlog.terms", "doorlog.parser"), frozenset({"base"})),
+    "grounding": (("doorlog.grounding",), frozenset({"base", "syntax"})),
+    "bdd": (("doorlog.kc.bdd",), frozenset()),
+    "kc": (("doorlog.kc",), frozenset({"base", "bdd"})),
+    "compilation": (("doorlog.compilation",), frozenset({"base", "grounding", "kc"})),
+    "loader": (("doorlog.loader",), frozenset({"base", "syntax", "grounding"})),
+    "inference": (("doorlog.inference",), frozenset({"base", "grounding", "kc", "compilation"})),
+    "program": (("doorlog.program",),
+                frozenset({"base", "syntax", "grounding", "compilation", "loader", "inference"})),
+    "batch": (("doorlog.batch",), frozenset({"base", "grounding", "kc", "compilation", "program"})),
+    "lfi": (("doorlog.lfi",), frozenset({"base", "syntax", "grounding", "kc", "compilation",
+                                          "loader", "inference", "program", "batch"})),
+    "package": (("doorlog.__init__",), frozenset({"base", "syntax", "grounding", "kc",
+                                                   "compilation", "loader", "inference",
+                                                   "program", "batch", "lfi"})),
+    "cli": (("doorlog.cli",), frozenset({"base", "syntax", "grounding", "kc", "compilation",
+                                          "loader", "inference", "program", "batch", "lfi",
+                                          "package"})),
+    "door": (("doorlog.door",), frozenset({"base", "syntax", "grounding", "kc", "compilation",
+                                            "loader", "inference", "program", "batch", "lfi",
+                                            "package"})),
+}
+"""Bottom to top; ``bdd`` (the standalone BDD package) imports nothing outside itself."""
+
+ORDER = list(LAYERS)
+
+
+def layer_of(module: str) -> str | None:
+    """The layer of a doorlog module (the longest matching prefix), None outside doorlog."""
+    if module == "doorlog":
+        module = "doorlog.__init__"
+    best = None
+    for layer, (prefixes, _) in LAYERS.items():
+        for prefix in prefixes:
+            if (module == prefix or module.startswith(prefix + ".")) and (
+                    best is None or len(prefix) > len(best[1])):
+                best = (layer, prefix)
+    return best[0] if best else None
+
+
+def module_name(path: pathlib.Path, src: pathlib.Path = SRC) -> str:
+    parts = list(path.relative_to(src).with_suffix("").parts)
+    if parts[-1] == "__init__" and len(parts) > 1:
+        parts.pop()
+    return ".".join(parts)
+
+
+def imported(path: pathlib.Path, src: pathlib.Path = SRC) -> list[str]:
+    """Every module a source file imports, relative imports resolved."""
+    name = module_name(path, src)
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            found += [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                anchor = package.split(".")[:len(package.split(".")) - (node.level - 1)]
+                base = ".".join(anchor + ([base] if base else []))
+            found.append(base)
+            found += [f"{base}.{alias.name}" for alias in node.names
+                      if _is_module(src, f"{base}.{alias.name}")]
+    return found
+
+
+def _is_module(src: pathlib.Path, name: str) -> bool:
+    """Whether ``from package import name`` imports a module (not a name in one)."""
+    path = src.joinpath(*name.split("."))
+    return path.is_dir() or path.with_suffix(".py").exists()
+
+
+def violations(src: pathlib.Path = SRC) -> list[tuple[str, str, str, str]]:
+    """(module, what it imports, its layer, that module's layer) for each broken rule."""
+    broken = []
+    for path in sorted((src / "doorlog").rglob("*.py")):
+        name = module_name(path, src)
+        own = layer_of(name)
+        assert own is not None, f"{name} belongs to no layer: add it to LAYERS"
+        for target in imported(path, src):
+            if not target.startswith("doorlog"):
+                continue
+            other = layer_of(target)
+            assert other is not None, f"{name} imports {target}, which belongs to no layer"
+            if other != own and other not in LAYERS[own][1]:
+                broken.append((name, target, own, other))
+    return broken
+
+
+def test_the_table_only_looks_down() -> None:
+    for layer, (_, allowed) in LAYERS.items():
+        assert all(ORDER.index(other) < ORDER.index(layer) for other in allowed), layer
+
+
+def test_no_layer_imports_one_above_it() -> None:
+    broken = [v for v in violations() if not (v[2] == "cli" and v[3] == "door")]
+    assert not broken, "\n".join(f"{m} ({a}) imports {t} ({b})" for m, t, a, b in broken)
+
+
+@pytest.mark.xfail(strict=True, reason="the door commands still reach the CLI without a hook")
+def test_the_engine_cli_knows_no_door() -> None:
+    broken = [v for v in violations() if v[2] == "cli" and v[3] == "door"]
+    assert not broken, broken
+
+
+def test_the_bdd_package_imports_only_the_standard_library() -> None:
+    for path in sorted((SRC / "doorlog" / "kc" / "bdd").rglob("*.py")):
+        for target in imported(path):
+            top = target.split(".")[0]
+            assert target.startswith("doorlog.kc.bdd") or top in sys.stdlib_module_names \
+                or top == "__future__", f"{module_name(path)} imports {target}"
+
+
+def test_a_lower_layer_importing_a_higher_one_is_found(tmp_path: pathlib.Path) -> None:
+    """The checker itself, on a tree where kc imports grounding, lazily and relatively."""
+    kc = tmp_path / "doorlog" / "kc"
+    kc.mkdir(parents=True)
+    (tmp_path / "doorlog" / "grounding").mkdir()
+    for init in ("doorlog", "doorlog/kc", "doorlog/grounding"):
+        (tmp_path / init / "__init__.py").write_text("")
+    (tmp_path / "doorlog" / "grounding" / "ground_program.py").write_text("")
+    (kc / "fine.py").write_text("from doorlog.errors import DoorlogError\n")
+    (kc / "bad.py").write_text("def f():\n    from ..grounding import ground_program\n")
+    assert violations(tmp_path) == [
+        ("doorlog.kc.bad", "doorlog.grounding", "kc", "grounding"),
+        ("doorlog.kc.bad", "doorlog.grounding.ground_program", "kc", "grounding")]
