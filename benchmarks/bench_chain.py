@@ -3,9 +3,9 @@
 
 Why: ``c(N)`` depends on ``c(N-1)`` and on a fact ``p(N)``, and ``c(0)`` on
 an atom of a two-atom cycle, so the whole chain joins the cycle's system of
-equations (``kc.bdd_compiler.units``).  Eliminated from one end, each
+equations (``kc.bdd_compiler.compilation_units``).  Eliminated from one end, each
 link's equation grows by one, about n^2/2 nodes; this case guards the
-elimination order of ``kc.bdd_compiler.fixpoint`` (see benchmarks/README.md
+elimination order of ``kc.fixpoint`` (see benchmarks/README.md
 for the figures it is measured against).  The answer is known in closed
 form, ``0.3 * 0.9 ** (n - 1)``, and is checked.
 

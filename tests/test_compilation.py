@@ -50,9 +50,9 @@ def test_the_attempts_depend_on_the_compiler_and_on_observed_atoms() -> None:
 
 def test_a_portfolio_must_end_without_a_node_limit() -> None:
     with pytest.raises(InvalidArgument, match="last of the plain attempts"):
-        Portfolio(plain=(Attempt("deepest", 10),))
+        Portfolio(plain=(Attempt("deepest", 10),)).attempts(BDDCircuit, observed=False)
     with pytest.raises(InvalidArgument, match="last of the probes attempts"):
-        Portfolio(probes=())
+        Portfolio(probes=()).attempts(DDNNFCircuit, observed=True)
 
 
 def test_a_full_cache_drops_the_least_recently_used_circuit() -> None:

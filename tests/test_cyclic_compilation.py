@@ -151,7 +151,7 @@ def test_random_stratified_programs(seed: int) -> None:
 
 def test_acyclic_consumers_join_the_cycle_below_them() -> None:
     """``compilation_units``: what joins a cyclic set's system, and what closes it."""
-    from doorlog.kc.bdd_compiler.units import compilation_units
+    from doorlog.kc.bdd_compiler import compilation_units
 
     choice = 100  # choices have no definitions
     definitions = {

@@ -9,15 +9,14 @@ instead of one exponential circuit.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from doorlog.compilation.portfolio import DEFAULT_PORTFOLIO, Portfolio
 from doorlog.errors import InconsistentEvidenceError
 from doorlog.grounding.ground_program import CERTAIN, GroundProgram
 
 
-@dataclass(frozen=True)
-class Observation:
+class Observation(NamedTuple):
     """An evidence atom: its literal (None if it has no proof at all) and value."""
 
     name: str

@@ -23,7 +23,7 @@ unlimited plain attempt.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from doorlog.compilation.translate import formula_for
 from doorlog.errors import InvalidArgument
@@ -32,8 +32,7 @@ from doorlog.kc.circuit import Circuit, NodeLimitExceeded, compiler
 from doorlog.kc.formula import Body
 
 
-@dataclass(frozen=True)
-class Attempt:
+class Attempt(NamedTuple):
     """One compilation attempt: a variable order, and a node budget (None: no limit)."""
 
     order: str
@@ -56,26 +55,26 @@ PROBES: tuple[Attempt, ...] = (Attempt("deepest", PROBE_BUDGET),
 """The attempts for a circuit with observed atoms, evaluated many times."""
 
 
-@dataclass(frozen=True)
-class Portfolio:
+class Portfolio(NamedTuple):
     """The attempts for each kind of circuit (see the module docstring).
 
-    Invariant: the last attempt of ``plain`` and of ``probes`` has no node
-    limit, so every compilation ends with a circuit.
+    Invariant, checked on use: the last attempt of ``plain`` and of
+    ``probes`` has no node limit, so every compilation ends with a circuit.
+    Attempts and portfolios are immutable NamedTuples (cheap to define at
+    start-up, see :mod:`.translate`); ``DEFAULT_PORTFOLIO._replace(...)``
+    gives a variant.
     """
 
     plain: tuple[Attempt, ...] = PLAIN
     probes: tuple[Attempt, ...] = PROBES
     preferred_budget: int = PREFERRED_BUDGET
 
-    def __post_init__(self) -> None:
-        for name, attempts in (("plain", self.plain), ("probes", self.probes)):
-            if not attempts or attempts[-1].node_limit is not None:
-                raise InvalidArgument(f"The last of the {name} attempts must have no node limit")
-
     def attempts(self, circuit: type[Circuit], observed: bool,
                  prefer: str | None = None) -> tuple[Attempt, ...]:
         """The attempts, in order, for a circuit class (with observed atoms or not)."""
+        for name, attempts in (("plain", self.plain), ("probes", self.probes)):
+            if not attempts or attempts[-1].node_limit is not None:
+                raise InvalidArgument(f"The last of the {name} attempts must have no node limit")
         if not circuit.order_sensitive:
             return self.plain[-1:]
         preferred = (Attempt(prefer, self.preferred_budget),) if prefer else ()

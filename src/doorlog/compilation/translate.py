@@ -9,7 +9,11 @@ variable of the group is true.
 
 Each variable's label says what it stands for (a :class:`ChoiceVariable`,
 :class:`ObservedVariable` or :class:`NoneVariable`); the learner and the
-circuit cache read them, the compilers only print them.
+circuit cache read them, the compilers only print them.  They are typed
+NamedTuples, not dataclasses: every query defines them at start-up, where a
+frozen dataclass costs several times as much (benchmarks/README.md, "Start-up").
+Being tuples, labels of two classes can compare equal: tell them apart by
+class, as every reader here does.
 
 >>> from doorlog.grounding.ground_program import GroundProgram
 >>> gp = GroundProgram()
@@ -24,7 +28,7 @@ circuit cache read them, the compilers only print them.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from doorlog.compilation.orders import breadth_first, choice_order
 from doorlog.grounding.ground_program import GroundProgram
@@ -34,8 +38,7 @@ NO_REMAINDER = 1e-12
 """An AD whose reached heads sum to within this of 1 gets no "none" variable."""
 
 
-@dataclass(frozen=True)
-class ChoiceVariable:
+class ChoiceVariable(NamedTuple):
     """A choice node of the ground program: a probabilistic fact or an AD head."""
 
     node: int
@@ -46,8 +49,7 @@ class ChoiceVariable:
         return str(self.name)
 
 
-@dataclass(frozen=True)
-class ObservedVariable:
+class ObservedVariable(NamedTuple):
     """The indicator of an observed literal: constrained equal to it, weighted by the data."""
 
     literal: int
@@ -56,8 +58,7 @@ class ObservedVariable:
         return f"observed({self.literal})"
 
 
-@dataclass(frozen=True)
-class NoneVariable:
+class NoneVariable(NamedTuple):
     """The implicit "none of the reached heads" of a ground annotated disjunction."""
 
     group: int

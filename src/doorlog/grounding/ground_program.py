@@ -1,4 +1,4 @@
-"""The relevant ground program: what grounding hands to knowledge compilation.
+"""The relevant ground program: what grounding hands to the compilation layer.
 
 A ground program is an AND-OR graph over integer node ids (from 1):
 

@@ -12,9 +12,8 @@ from __future__ import annotations
 import importlib
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
-from dataclasses import dataclass
 from functools import cached_property
-from typing import TYPE_CHECKING, ClassVar
+from typing import TYPE_CHECKING, ClassVar, NamedTuple
 
 from doorlog.errors import DoorlogError
 from doorlog.kc.formula import Formula
@@ -29,8 +28,9 @@ if TYPE_CHECKING:  # numpy is imported on first batched use: see ``Circuit.flat`
 Weights = Sequence[tuple[float, float]]
 
 
-@dataclass(frozen=True)
-class CircuitSize:
+class CircuitSize(NamedTuple):
+    """Nodes and edges of a circuit (shared parts counted once)."""
+
     nodes: int
     edges: int
 

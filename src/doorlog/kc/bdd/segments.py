@@ -5,7 +5,7 @@ leaf of level ``k`` ``size + k`` and the parent of node ``i`` ``i // 2``.
 Any range of levels is exactly tiled by O(log size) nodes, so a product or a
 conjunction over a long range of skipped levels costs O(log n), not O(n).
 Weighted counting (:class:`~.wmc.GapProducts`) and smoothing a BDD into
-d-DNNF (:mod:`doorlog.kc.bdd_compiler.to_nnf`) both tile with it.
+d-DNNF (:func:`doorlog.kc.bdd_compiler.bdd_to_nnf`) both tile with it.
 
 >>> tree_size(5)
 8

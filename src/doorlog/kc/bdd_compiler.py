@@ -1,11 +1,13 @@
 """Compile a (possibly cyclic) formula into BDDs, one unit of atoms at a time.
 
-Atom definitions are compiled bottom-up, one unit (:mod:`.units`: a strongly
+Built on the standalone BDD package :mod:`doorlog.kc.bdd`.  Atom definitions
+are compiled bottom-up, one unit (:func:`compilation_units`: a strongly
 connected set of atoms, possibly grown) at a time in dependency order.  An
 acyclic atom is the disjunction of its bodies' conjunctions.  A cyclic unit
 gets one BDD variable per atom, its definitions become equations over them,
-and :mod:`.fixpoint` solves them for their least solution by elimination,
-computing final functions only for the atoms used outside the unit.  Every
+and :mod:`doorlog.kc.fixpoint` solves them for their least solution by
+elimination, computing final functions only for the atoms used outside the
+unit.  Every
 intermediate is an exact least solution of a subsystem, so no iteration of
 the consequence operator (TP-compilation, whose iterates are bounded-depth
 approximations much bigger than the answers) and no cycle breaking
@@ -14,15 +16,17 @@ approximations much bigger than the answers) and no cycle breaking
 
 from __future__ import annotations
 
+import bisect
+from collections.abc import Iterable, Sequence
+
 from doorlog.errors import InvalidArgument
 from doorlog.kc import analysis
-from doorlog.kc.analysis import is_cyclic, wrapped_node
+from doorlog.kc.analysis import Definitions, is_cyclic, strongly_connected_atoms, wrapped_node
 from doorlog.kc.bdd import BDD
 from doorlog.kc.bdd import NodeLimitExceeded as BDDNodeLimitExceeded
-from doorlog.kc.bdd_compiler.fixpoint import least_solution
-from doorlog.kc.bdd_compiler.to_nnf import bdd_to_nnf
-from doorlog.kc.bdd_compiler.units import compilation_units
+from doorlog.kc.bdd.segments import tiling, tree_size
 from doorlog.kc.circuit import Circuit, CircuitSize, NodeLimitExceeded, Weights
+from doorlog.kc.fixpoint import least_solution
 from doorlog.kc.formula import Body, Formula
 from doorlog.kc.nnf import NNF, unknown_root
 
@@ -165,3 +169,144 @@ class BDDCircuit(Circuit):
         return exactly
 
 
+# --- units: the order in which atoms are built ------------------------------
+
+
+
+def compilation_units(definitions: Definitions) -> list[list[int]]:
+    """The strongly connected atom sets in dependency order, cyclic ones grown upwards.
+
+    An acyclic atom that depends, positively and through other such atoms,
+    on one cyclic set alone joins that set's system of equations instead of
+    being built from its final functions (the disjunctions of those finals
+    are what it would cost): only the atoms that later units or the roots
+    use need final functions, which the elimination has to substitute back.
+    A set that a unit it does not absorb depends on is closed: it is compiled
+    before that unit, so it takes no later atom.  Invariant: every unit comes
+    after the units its atoms use.
+    """
+    sccs = strongly_connected_atoms(definitions)
+    placed: list[tuple[int, list[int]]] = []  # (position in ``sccs``, unit)
+    system_of: dict[int, int] = {}  # a system's atom -> its index in ``systems``
+    systems: list[list[int]] = []
+    last: list[int] = []  # position of each system's latest atom
+    closed: set[int] = set()
+    reaches: dict[int, frozenset[int]] = {}  # an atom outside systems -> systems below it
+    for position, scc in enumerate(sccs):
+        below: set[int] = set()
+        negated = False
+        for atom in scc:
+            for body in definitions[atom]:
+                for lit in body:
+                    dep = abs(lit)
+                    if dep in scc or dep not in definitions:
+                        continue
+                    found = {system_of[dep]} if dep in system_of else reaches[dep]
+                    below |= found
+                    negated |= lit < 0 and bool(found)
+        cyclic = is_cyclic(definitions, scc)
+        if not cyclic and len(below) == 1 and not negated and not below & closed:
+            index = below.pop()
+            systems[index].append(scc[0])
+            system_of[scc[0]] = index
+            last[index] = position
+            continue
+        closed |= below
+        if cyclic:
+            system_of.update((atom, len(systems)) for atom in scc)
+            systems.append(list(scc))
+            last.append(position)
+        else:
+            reaches[scc[0]] = frozenset(below)
+            placed.append((position, scc))
+    placed += [(last[i], system) for i, system in enumerate(systems)]
+    placed.sort(key=lambda item: item[0])
+    return [unit for _, unit in placed]
+
+
+# --- BDD roots as smooth d-DNNF ---------------------------------------------
+
+
+
+def bdd_to_nnf(bdd: BDD, roots: dict[str, int], num_vars: int,
+               levels: Sequence[int] | None = None) -> tuple[NNF, dict[str, int]]:
+    """Smooth d-DNNF of BDD roots over the variables ``0 .. num_vars - 1``.
+
+    ``levels[k]`` is the BDD level of variable ``k`` (increasing; by default
+    ``k``); other levels (a compiler's auxiliary variables) must not occur
+    in the roots.  A decision node on ``x`` becomes ``(¬x ∧ low) ∨ (x ∧
+    high)``: deterministic (the sides disagree on ``x``) and decomposable
+    (``x`` is above both children).  Smoothness needs every variable an edge
+    skips conjoined as ``x_k ∨ ¬x_k``; these come as shared blocks of a
+    segment tree over the variables (:mod:`doorlog.kc.bdd.segments`), so a
+    long skip costs O(log n) edges, not O(n).
+    """
+    levels = list(range(num_vars)) if levels is None else list(levels)
+    variable_at = {level: k for k, level in enumerate(levels)}
+
+    def variables_above(level: int) -> int:
+        return bisect.bisect_left(levels, level)
+
+    nnf = NNF()
+    smooth = _Smoothing(nnf, num_vars)
+    signed = _signed_nodes(bdd, roots.values())
+    image = {bdd.false: nnf.false, bdd.true: nnf.true}
+    positive = [nnf.literal(k, True) for k in range(num_vars)]
+    negative = [nnf.literal(k, False) for k in range(num_vars)]
+    level_of = bdd.level
+    for u in sorted(signed, key=level_of, reverse=True):
+        level, low, high = bdd.succ(u)
+        k = variable_at.get(level)
+        if k is None:
+            raise InvalidArgument("A root depends on a BDD level outside the formula's variables")
+        image[u] = nnf.disjoin([
+            nnf.conjoin([negative[k], smooth(k + 1, variables_above(level_of(low))),
+                         image[low]]),
+            nnf.conjoin([positive[k], smooth(k + 1, variables_above(level_of(high))),
+                         image[high]])])
+    return nnf, {name: nnf.conjoin([smooth(0, variables_above(level_of(u))), image[u]])
+                 if u != bdd.false else nnf.false for name, u in roots.items()}
+
+
+def _signed_nodes(bdd: BDD, roots: Iterable[int]) -> set[int]:
+    """Every non-terminal signed node reachable from ``roots``."""
+    seen: set[int] = set()
+    stack = [u for u in roots if u > bdd.true]
+    while stack:
+        u = stack.pop()
+        if u not in seen:
+            seen.add(u)
+            stack.extend(v for v in (bdd.low(u), bdd.high(u)) if v > bdd.true)
+    return seen
+
+
+class _Smoothing:
+    """``AND(x_k ∨ ¬x_k for k in a..b-1)`` built from shared segment-tree blocks."""
+
+    def __init__(self, nnf: NNF, num_vars: int):
+        self.nnf = nnf
+        self.size = tree_size(num_vars)
+        self.num_vars = num_vars
+        self._blocks: dict[int, int] = {}
+        self._ranges: dict[tuple[int, int], int] = {}
+
+    def __call__(self, a: int, b: int) -> int:
+        b = min(b, self.num_vars)
+        if b - a <= 0:
+            return self.nnf.true
+        node = self._ranges.get((a, b))
+        if node is None:
+            node = self._ranges[(a, b)] = self.nnf.conjoin(
+                [self._block(i) for i in tiling(a, b, self.size)])
+        return node
+
+    def _block(self, index: int) -> int:
+        node = self._blocks.get(index)
+        if node is None:
+            if index >= self.size:
+                k = index - self.size
+                node = self.nnf.disjoin([self.nnf.literal(k, True), self.nnf.literal(k, False)])
+            else:
+                node = self.nnf.conjoin([self._block(2 * index), self._block(2 * index + 1)])
+            self._blocks[index] = node
+        return node
