@@ -53,7 +53,8 @@ def test_init_stores_its_arguments_unchanged_and_nothing_else():
     assert vars(model) == model.get_params()
     assert model.get_params() == {"theory": "door_paper", "thresholds": thresholds,
                                   "pseudo_count": 2.0, "max_iter": 1000,
-                                  "min_improvement": 1e-10, "seed": 0, "knowledge": "ddnnf"}
+                                  "min_improvement": 1e-10, "seed": 0, "knowledge": "ddnnf",
+                                  "theories": None}
 
 
 def test_bad_arguments_are_accepted_by_init_and_rejected_by_fit():

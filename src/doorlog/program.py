@@ -12,6 +12,8 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 
+from doorlog.compilation.cache import CircuitCache
+from doorlog.compilation.portfolio import DEFAULT_PORTFOLIO, Portfolio
 from doorlog.errors import (
     CallModeError,
     DoorlogError,
@@ -29,24 +31,32 @@ from doorlog.loader import load_file, load_text
 from doorlog.parser import parse_term
 from doorlog.terms import Term, Term_, Var, is_ground, variables
 
-QueryLike = str | Term
+AtomLike = str | Term
+"""An atom given by its text (parsed) or as a term."""
 EVIDENCE_VALUES = {"true": True, "false": False}
 """Evidence values as ProbLog writes them; the Python API also takes ``bool``."""
 
 
 class Program:
-    """A parsed and loaded ProbLog program, ready to answer queries."""
+    """A parsed and loaded ProbLog program, ready to answer queries.
 
-    def __init__(self, db: ClauseDB, name: str = "<string>"):
+    ``text`` is the program's own source (None if it was built from a clause
+    database); ``circuits`` keeps the circuits its batches and learning runs
+    compile, for reuse by later ones of the same structure.
+    """
+
+    def __init__(self, db: ClauseDB, name: str = "<string>", text: str | None = None):
         self.db = db
         self.name = name
+        self.text = text
+        self.circuits = CircuitCache()
 
     @classmethod
     def from_string(cls, text: str, folder: str | Path | None = None,
                     name: str | None = None) -> Program:
         db = ClauseDB()
         load_text(db, text, name, Path(folder) if folder else None)
-        return cls(db, name or "<string>")
+        return cls(db, name or "<string>", text)
 
     @classmethod
     def from_sources(cls, sources: Sequence[str | Path | tuple[str, str]]) -> Program:
@@ -62,15 +72,16 @@ class Program:
     @classmethod
     def from_file(cls, path: str | Path) -> Program:
         db = ClauseDB()
-        load_file(db, Path(path))
-        return cls(db, str(path))
+        text = load_file(db, Path(path))
+        return cls(db, str(path), text)
 
     def query(
         self,
-        queries: QueryLike | Iterable[QueryLike] | None = None,
-        evidence: Mapping[QueryLike, bool] | Iterable[tuple[QueryLike, bool]] | None = None,
+        queries: AtomLike | Iterable[AtomLike] | None = None,
+        evidence: Mapping[AtomLike, bool] | Iterable[tuple[AtomLike, bool]] | None = None,
         knowledge: str = "bdd",
         limits: GroundingLimits | None = None,
+        portfolio: Portfolio = DEFAULT_PORTFOLIO,
     ) -> dict[str, float]:
         """P(query | evidence) for every ground answer of every query.
 
@@ -78,6 +89,8 @@ class Program:
         the program's ``query/1`` facts; ``evidence`` (a mapping or (atom,
         value) pairs; values ``True``/``False`` or ``"true"``/``"false"``) adds
         to its ``evidence/1,2`` facts.  Keys are atoms as ProbLog prints them.
+        ``portfolio`` says which variable orders to compile with (see
+        :mod:`doorlog.compilation.portfolio`).
         """
         if knowledge not in compilers():
             raise UsageError(f"Unknown knowledge compiler {knowledge!r}; choose from "
@@ -97,7 +110,8 @@ class Program:
         literals: dict[str, int | None] = {}
         for term, found in zip(terms, answers, strict=True):
             literals.update(_open_query_filter(term, found, dropped))
-        return conditional_probabilities(grounder.program, literals, observations, knowledge)
+        return conditional_probabilities(grounder.program, literals, observations, knowledge,
+                                         portfolio)
 
     def _program_queries(self, grounder: Grounder) -> list[Term_]:
         if ("query", 1) not in self.db:

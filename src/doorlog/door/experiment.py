@@ -39,7 +39,7 @@ from doorlog.door import paper
 from doorlog.door.baselines import MajorityClassifier, expected_random_accuracy
 from doorlog.door.data import ACTION_POINTS, ACTIONS, Door, DoorTable
 from doorlog.door.features import FEATURE_VALUES, Thresholds, discretise
-from doorlog.door.model import DoorModel, theory_path
+from doorlog.door.model import DoorModel, TheoryCache, theory_path
 from doorlog.door.splits import ExperimentError, Split, describe, random_splits
 from doorlog.door.statistics import (
     PAIRED_TEST,
@@ -321,6 +321,7 @@ def run_experiment(doors: Sequence[Door], splits: Sequence[Split] | None = None,
     if missing:
         raise ExperimentError(f"the splits name door {missing[0]!r}, which is not in the data")
     thresholds = thresholds or Thresholds()
+    theories = TheoryCache()  # every split's model reweights the same compiled theory
     results = []
     for name in methods:
         clock = time.perf_counter()
@@ -330,7 +331,7 @@ def run_experiment(doors: Sequence[Door], splits: Sequence[Split] | None = None,
         for split in chosen:
             train = [by_id[i] for i in split.train]
             test = [by_id[i] for i in split.test]
-            _run_split(name, result, train, test, thresholds, seed)
+            _run_split(name, result, train, test, thresholds, seed, theories)
             if progress is not None:
                 progress(name, split.number)
         result.seconds = time.perf_counter() - clock
@@ -339,7 +340,7 @@ def run_experiment(doors: Sequence[Door], splits: Sequence[Split] | None = None,
 
 
 def _run_split(name: str, result: MethodResult, train: list[Door], test: list[Door],
-               thresholds: Thresholds, seed: int) -> None:
+               thresholds: Thresholds, seed: int, theories: TheoryCache) -> None:
     truths = {"action": [d.action for d in test], "action_point": [d.action_point for d in test]}
     if name == "random":
         for task in TASKS:
@@ -351,7 +352,7 @@ def _run_split(name: str, result: MethodResult, train: list[Door], test: list[Do
     elif name == "j48":
         answers = _tree(train, test, thresholds)
     else:
-        answers = _relational(name, result.remedies, train, test, thresholds, seed)
+        answers = _relational(name, result.remedies, train, test, thresholds, seed, theories)
     for task in TASKS:
         predicted, probabilities = answers[task]
         result.task(task).runs.append(_run(truths[task], predicted, probabilities,
@@ -401,8 +402,9 @@ def _tree(train: list[Door], test: list[Door], thresholds: Thresholds):
 
 
 def _relational(theory: str, remedies: Remedies, train: list[Door], test: list[Door],
-                thresholds: Thresholds, seed: int):
-    model = DoorModel(theory, thresholds=thresholds, seed=seed).fit(DoorTable.from_doors(train))
+                thresholds: Thresholds, seed: int, theories: TheoryCache):
+    model = DoorModel(theory, thresholds=thresholds, seed=seed, theories=theories).fit(
+        DoorTable.from_doors(train))
     answers = model.answer(DoorTable.from_doors(test))
     remedies.training_repaired += len(model.summary_.repaired)
     impossible = model.impossible_unsmoothed(DoorTable.from_doors(test))

@@ -16,8 +16,9 @@ five discrete features (and, in training, its two labels), so ``fit`` and
 ``predict`` work on the distinct combinations with their counts
 (:mod:`doorlog.door.counting`), and 100,000 doors cost little more than
 reading them.
-The circuits do not depend on the doors or the learnt values, so a process
-grounds and compiles each theory's once and every fit only reweights them.
+The circuits do not depend on the doors or the learnt values, so a
+:class:`TheoryCache` grounds and compiles each theory's once and every fit
+only reweights them.
 
 Ties between equally probable classes (within ``TIE_TOLERANCE``) go to the
 class listed first in ``ACTIONS`` / ``ACTION_POINTS``, the paper's order.
@@ -146,7 +147,8 @@ class DoorModel(Estimator):
     :class:`Thresholds`, a dict of cut lists, a JSON file, or None for the
     defaults); ``pseudo_count`` Laplace's pseudo-count; ``max_iter`` and
     ``min_improvement`` EM's stopping rule; ``seed`` EM's start values;
-    ``knowledge`` the compiler.
+    ``knowledge`` the compiler; ``theories`` a :class:`TheoryCache` to share
+    compiled theories with other models (None: the model's own, ``theories_``).
 
     After ``fit``: ``classes_`` (the two label sets, each sorted: every class
     the theory can predict, seen in training or not, so that probability
@@ -160,7 +162,7 @@ class DoorModel(Estimator):
                  thresholds: Thresholds | Mapping | str | pathlib.Path | None = None,
                  pseudo_count: float = PSEUDO_COUNT, max_iter: int = 1000,
                  min_improvement: float = 1e-10, seed: int | None = 0,
-                 knowledge: str = KNOWLEDGE):
+                 knowledge: str = KNOWLEDGE, theories: TheoryCache | None = None):
         self.theory = theory
         self.thresholds = thresholds
         self.pseudo_count = pseudo_count
@@ -168,6 +170,7 @@ class DoorModel(Estimator):
         self.min_improvement = min_improvement
         self.seed = seed
         self.knowledge = knowledge
+        self.theories = theories
 
     # --- learning ----------------------------------------------------------------
 
@@ -186,7 +189,8 @@ class DoorModel(Estimator):
                                  label_codes(table.points, ACTION_POINTS)])
         first, inverse, counts = distinct_rows(codes)
         source = path.read_text(encoding="utf-8")
-        theory = _theory(path, source, self.seed, self.knowledge)
+        self.theories_ = self.theories or getattr(self, "theories_", None) or TheoryCache()
+        theory = self.theories_.theory(path, source, self.seed, self.knowledge)
 
         def describe(k: int) -> str:
             return table.names.where(int(first[k])) + (
@@ -479,9 +483,9 @@ class _LearntCounts:
 @dataclass(frozen=True)
 class _Theory:
     """A theory, parsed, and its queries ground and compiled at EM's start
-    values.  They do not depend on the doors, so a process builds them once per
-    theory, and a fit reweights them instead of parsing, grounding and
-    compiling its learnt and smoothed programs."""
+    values.  They do not depend on the doors, so a :class:`TheoryCache` builds
+    them once per theory, and a fit reweights them instead of parsing,
+    grounding and compiling its learnt and smoothed programs."""
 
     program: Program
     counts: _LearntCounts
@@ -490,19 +494,34 @@ class _Theory:
     """Reweighted, the smoothed model's predictions."""
 
 
-_THEORIES: dict[tuple[str, int, str], _Theory] = {}
-"""By (theory text, seed, knowledge compiler)."""
+class TheoryCache:
+    """Theories ground and compiled, by (theory text, seed, knowledge compiler).
 
+    A :class:`DoorModel` given none makes its own at ``fit``; models given one
+    (the splits of an experiment) build each theory once between them.  Its
+    theories are never changed after they are built, so copies of a model
+    (scikit-learn's ``clone``) share the cache, and a pickled model carries
+    an empty one.
+    """
 
-def _theory(path: pathlib.Path, source: str, seed: int, knowledge: str) -> _Theory:
-    key = (source, seed, knowledge)
-    if key not in _THEORIES:
-        program = Program.from_file(path)
-        parameters = list(find_parameters(program.db, seed)[0].values())
-        counts = _LearntCounts(source, parameters, knowledge)
-        _THEORIES[key] = _Theory(program, counts, _predict_batch(
-            program, knowledge, counts.batch.circuit.order, _values(parameters)))
-    return _THEORIES[key]
+    def __init__(self) -> None:
+        self._theories: dict[tuple[str, int, str], _Theory] = {}
+
+    def theory(self, path: pathlib.Path, source: str, seed: int, knowledge: str) -> _Theory:
+        key = (source, seed, knowledge)
+        if key not in self._theories:
+            program = Program.from_file(path)
+            parameters = list(find_parameters(program.db, seed)[0].values())
+            counts = _LearntCounts(source, parameters, knowledge)
+            self._theories[key] = _Theory(program, counts, _predict_batch(
+                program, knowledge, counts.batch.circuit.order, _values(parameters)))
+        return self._theories[key]
+
+    def __deepcopy__(self, memo) -> TheoryCache:
+        return self
+
+    def __getstate__(self) -> dict:
+        return {"_theories": {}}
 
 
 def _predict_batch(program: Program, knowledge: str, prefer: str | None = None,

@@ -39,7 +39,7 @@ from doorlog.grounding.analysis import (
 from doorlog.grounding.arithmetic import evaluate
 from doorlog.grounding.builtins import BUILTINS, CONTROL, callable_goal
 from doorlog.grounding.clausedb import Clause, ClauseDB, Kind, conjuncts, is_learnable
-from doorlog.grounding.ground_program import GroundProgram
+from doorlog.grounding.ground_program import CERTAIN, GroundProgram
 from doorlog.grounding.sld import Fallback, Solver
 from doorlog.grounding.tables import PROOF_MODES, Frame, GroundingLimits, Mode, Status, Table
 from doorlog.grounding.unify import Bindings, rename, substitute, unify, variant_key
@@ -248,13 +248,14 @@ class Grounder:
                 table.final = table.proofs
             return list(table.proofs)
         certain = self.program.is_certain
-        answers = [(term, 0 if certain(node) else node) for term, node in table.answers.values()]
+        answers = [(term, CERTAIN if certain(node) else node)
+                   for term, node in table.answers.values()]
         if table.status is Status.COMPLETE:
             # Final answers stand for the literal they wrap, if just one: so the
             # wrappers of b(2) from the calls b(X) and b(2) meet as one literal,
             # and b(X), \+ b(2) is seen to be a contradiction for X = 2.
             simplest = self.program.simplest_literal
-            answers = [(term, simplest(lit) if lit else 0) for term, lit in answers]
+            answers = [(term, simplest(lit) if lit else CERTAIN) for term, lit in answers]
             table.final = answers
         return answers
 

@@ -1,45 +1,55 @@
-"""Compile a (possibly cyclic) formula into BDDs, one atom set at a time.
+"""Compile a (possibly cyclic) formula into BDDs, one unit of atoms at a time.
 
-Atom definitions are compiled bottom-up, one strongly connected set of atoms
-at a time in dependency order.  An acyclic atom is the disjunction of its
-bodies' conjunctions.  A cyclic set gets one BDD variable per atom, its
-definitions become equations over them, and :mod:`doorlog.kc.fixpoint`
-solves them for their least solution by elimination, computing final
-functions only for the atoms used outside the set (see
-:func:`compilation_units` for which acyclic atoms join such a set).  This replaced
-TP-compilation (iterating the immediate-consequence operator over BDDs until
-no BDD changes), whose iterates are bounded-depth approximations of every
-atom of the set and much bigger than the answers: grid 5 went from over
-120 s (12 M nodes) to about 17 s (3.4 M nodes), smokers 22 from about 60 s
-to about 12 s.  No cycle breaking (ProbLog's exponential step on grids) is
-needed either way.
+Built on the standalone BDD package :mod:`doorlog.kc.bdd`.  Atom definitions
+are compiled bottom-up, one unit (:func:`compilation_units`: a strongly
+connected set of atoms, possibly grown) at a time in dependency order.  An
+acyclic atom is the disjunction of its bodies' conjunctions.  A cyclic unit
+gets one BDD variable per atom, its definitions become equations over them,
+and :mod:`doorlog.kc.fixpoint` solves them for their least solution by
+elimination, computing final functions only for the atoms used outside the
+unit.  Every
+intermediate is an exact least solution of a subsystem, so no iteration of
+the consequence operator (TP-compilation, whose iterates are bounded-depth
+approximations much bigger than the answers) and no cycle breaking
+(ProbLog's exponential step on grids) is needed.
 """
 
 from __future__ import annotations
 
 import bisect
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
-from doorlog.errors import NegativeCycle
+from doorlog.errors import InvalidArgument
+from doorlog.kc import analysis
+from doorlog.kc.analysis import Definitions, is_cyclic, strongly_connected_atoms, wrapped_node
 from doorlog.kc.bdd import BDD
-from doorlog.kc.circuit import Circuit, CircuitSize, Weights, register
+from doorlog.kc.bdd import NodeLimitExceeded as BDDNodeLimitExceeded
+from doorlog.kc.bdd.segments import tiling, tree_size
+from doorlog.kc.circuit import Circuit, CircuitSize, NodeLimitExceeded, Weights
 from doorlog.kc.fixpoint import least_solution
 from doorlog.kc.formula import Body, Formula
-from doorlog.kc.nnf import NNF
-from doorlog.kc.orders import wrapped_node
+from doorlog.kc.nnf import NNF, unknown_root
 
 
-@register("bdd")
 class BDDCircuit(Circuit):
     """One shared BDD manager; a BDD per root conjoined with the constraints."""
 
+    order_sensitive = True
+
     def __init__(self, formula: Formula, node_limit: int | None = None):
-        super().__init__(formula)
+        super().__init__(formula, node_limit)
         self.bdd = BDD(node_limit=node_limit)
         units = compilation_units(formula.definitions)
         self._declare_variables(units)
-        self._needed = self._used_outside(units)
+        self._needed = analysis.used_outside(formula, units)
         self._atoms: dict[int, int] = {}
+        try:
+            self._compile(units)
+        except BDDNodeLimitExceeded as error:
+            raise NodeLimitExceeded(str(error)) from None
+
+    def _compile(self, units: list[list[int]]) -> None:
+        formula = self.formula
         for unit in units:
             self._compile_unit(unit)
         constraints = self.bdd.conjoin(
@@ -55,10 +65,9 @@ class BDDCircuit(Circuit):
         Only the elimination's intermediate functions mention atom variables
         (never a result).  Placed right above the first choice its own bodies
         test, an atom's variable stays near the part of the functions its
-        solution changes, so substituting it is local: smokers 30 built 313k
-        nodes instead of 558k with every atom variable at the bottom (1.7 s
-        instead of 8 s), grid 5 416k instead of 437k; all at the top, grid 5
-        built 1.9 M.  Choices count through wrapper atoms (``stress(X)`` of
+        solution changes, so substituting it is local (at the bottom or at the
+        top, they made the benchmark grids and social networks build more
+        nodes).  Choices count through wrapper atoms (``stress(X)`` of
         ``0.3::stress(X) :- person(X).``), else every smokers atom fell to
         the bottom.  An atom with no choice of its own goes to the bottom.
         """
@@ -89,16 +98,6 @@ class BDDCircuit(Circuit):
         return min((var for var in own if var is not None),
                    default=self.formula.variable_count)
 
-    def _used_outside(self, units: list[list[int]]) -> set[int]:
-        """Atoms used by the roots, the indicators, or an atom of another unit."""
-        scc_of = {atom: i for i, unit in enumerate(units) for atom in unit}
-        used = {abs(lit) for lits in self.formula.roots.values() for lit in lits}
-        used.update(abs(lit) for _, lit in self.formula.indicators)
-        for atom, bodies in self.formula.definitions.items():
-            used.update(abs(lit) for body in bodies for lit in body
-                        if scc_of.get(abs(lit), scc_of[atom]) != scc_of[atom])
-        return used
-
     def _level_weights(self, weights: Weights) -> Weights:
         """Weights for every BDD level: atom variables weigh (1, 0), a factor 1."""
         if not self._atom_level:
@@ -109,6 +108,11 @@ class BDDCircuit(Circuit):
         return levels
 
     def wmc(self, root: str, weights: Weights | None = None) -> float:
+        if root not in self.nodes:
+            raise unknown_root(root, self.nodes)
+        if weights is not None and len(weights) != self.formula.variable_count:
+            raise InvalidArgument(f"Weights for {len(weights)} variables; the formula has "
+                                  f"{self.formula.variable_count}")
         return self.bdd.wmc(self.nodes[root], self._level_weights(weights or self.formula.weights))
 
     def size(self) -> CircuitSize:
@@ -144,15 +148,12 @@ class BDDCircuit(Circuit):
         if not is_cyclic(self.formula.definitions, unit):
             self._atoms[unit[0]] = self._definition(unit[0])
             return
+        analysis.check_positive(self.formula.definitions, unit)
         members = set(unit)
         deps: dict[int, set[int]] = {}
         for atom in unit:
-            deps[atom] = set()
-            for body in self.formula.definitions[atom]:
-                if any(lit < 0 and -lit in members for lit in body):
-                    raise NegativeCycle(
-                        f"Negative cycle detected among {len(unit)} ground atoms")
-                deps[atom].update(lit for lit in body if lit in members)
+            deps[atom] = {lit for body in self.formula.definitions[atom] for lit in body
+                          if lit in members}
             self._atoms[atom] = self.bdd.var(self._atom_level[atom])
         equations = {atom: self._definition(atom) for atom in unit}
         self._atoms.update(least_solution(self.bdd, equations, deps, self._atom_level,
@@ -168,25 +169,21 @@ class BDDCircuit(Circuit):
         return exactly
 
 
-def is_cyclic(definitions: dict[int, list[Body]], unit: list[int]) -> bool:
-    """Whether ``unit`` (a list of atoms) needs solving: several atoms, or one on itself."""
-    return len(unit) > 1 or any(abs(lit) == unit[0] for body in definitions[unit[0]]
-                                for lit in body)
+# --- units: the order in which atoms are built ------------------------------
 
 
-def compilation_units(definitions: dict[int, list[Body]]) -> list[list[int]]:
+
+def compilation_units(definitions: Definitions) -> list[list[int]]:
     """The strongly connected atom sets in dependency order, cyclic ones grown upwards.
 
     An acyclic atom that depends, positively and through other such atoms,
     on one cyclic set alone joins that set's system of equations instead of
-    being built from its final functions.  Then only the atoms that the
-    roots or later units use need final functions, which the elimination
-    has to substitute back: on smokers 30, ``smokes(1)`` (no one's friend)
-    joins, so three atoms need final functions instead of five, and the
-    disjunctions of 55k-node finals that built ``smokes(1)`` are gone
-    (313k nodes built instead of 1.20 M).  A set that a unit it does not
-    absorb depends on is closed: it is compiled before that unit, so it
-    takes no later atom.
+    being built from its final functions (the disjunctions of those finals
+    are what it would cost): only the atoms that later units or the roots
+    use need final functions, which the elimination has to substitute back.
+    A set that a unit it does not absorb depends on is closed: it is compiled
+    before that unit, so it takes no later atom.  Invariant: every unit comes
+    after the units its atoms use.
     """
     sccs = strongly_connected_atoms(definitions)
     placed: list[tuple[int, list[int]]] = []  # (position in ``sccs``, unit)
@@ -227,51 +224,8 @@ def compilation_units(definitions: dict[int, list[Body]]) -> list[list[int]]:
     return [unit for _, unit in placed]
 
 
-def strongly_connected_atoms(definitions: dict[int, list[Body]]) -> list[list[int]]:
-    """Tarjan's SCCs of the atom dependency graph, dependencies first (iterative)."""
-    index: dict[int, int] = {}
-    low: dict[int, int] = {}
-    on_stack: set[int] = set()
-    stack: list[int] = []
-    result: list[list[int]] = []
+# --- BDD roots as smooth d-DNNF ---------------------------------------------
 
-    def successors(atom: int) -> list[int]:
-        return list(dict.fromkeys(
-            abs(lit) for body in definitions[atom] for lit in body if abs(lit) in definitions))
-
-    for start in definitions:
-        if start in index:
-            continue
-        work = [(start, iter(successors(start)))]
-        index[start] = low[start] = len(index)
-        stack.append(start)
-        on_stack.add(start)
-        while work:
-            atom, children = work[-1]
-            for child in children:
-                if child not in index:
-                    index[child] = low[child] = len(index)
-                    stack.append(child)
-                    on_stack.add(child)
-                    work.append((child, iter(successors(child))))
-                    break
-                if child in on_stack:
-                    low[atom] = min(low[atom], index[child])
-            else:
-                work.pop()
-                if work:
-                    parent = work[-1][0]
-                    low[parent] = min(low[parent], low[atom])
-                if low[atom] == index[atom]:
-                    scc = []
-                    while True:
-                        member = stack.pop()
-                        on_stack.discard(member)
-                        scc.append(member)
-                        if member == atom:
-                            break
-                    result.append(scc)
-    return result
 
 
 def bdd_to_nnf(bdd: BDD, roots: dict[str, int], num_vars: int,
@@ -280,9 +234,12 @@ def bdd_to_nnf(bdd: BDD, roots: dict[str, int], num_vars: int,
 
     ``levels[k]`` is the BDD level of variable ``k`` (increasing; by default
     ``k``); other levels (a compiler's auxiliary variables) must not occur
-    in the roots.  An edge that skips variables is conjoined with ``x ∨ ¬x``
-    for each skipped one, taken as a few shared blocks of a segment tree
-    over the variables, so a long skip costs O(log n) edges, not O(n).
+    in the roots.  A decision node on ``x`` becomes ``(¬x ∧ low) ∨ (x ∧
+    high)``: deterministic (the sides disagree on ``x``) and decomposable
+    (``x`` is above both children).  Smoothness needs every variable an edge
+    skips conjoined as ``x_k ∨ ¬x_k``; these come as shared blocks of a
+    segment tree over the variables (:mod:`doorlog.kc.bdd.segments`), so a
+    long skip costs O(log n) edges, not O(n).
     """
     levels = list(range(num_vars)) if levels is None else list(levels)
     variable_at = {level: k for k, level in enumerate(levels)}
@@ -301,7 +258,7 @@ def bdd_to_nnf(bdd: BDD, roots: dict[str, int], num_vars: int,
         level, low, high = bdd.succ(u)
         k = variable_at.get(level)
         if k is None:
-            raise ValueError("a root depends on a variable outside the formula")
+            raise InvalidArgument("A root depends on a BDD level outside the formula's variables")
         image[u] = nnf.disjoin([
             nnf.conjoin([negative[k], smooth(k + 1, variables_above(level_of(low))),
                          image[low]]),
@@ -311,7 +268,7 @@ def bdd_to_nnf(bdd: BDD, roots: dict[str, int], num_vars: int,
                  if u != bdd.false else nnf.false for name, u in roots.items()}
 
 
-def _signed_nodes(bdd: BDD, roots) -> set[int]:
+def _signed_nodes(bdd: BDD, roots: Iterable[int]) -> set[int]:
     """Every non-terminal signed node reachable from ``roots``."""
     seen: set[int] = set()
     stack = [u for u in roots if u > bdd.true]
@@ -328,9 +285,7 @@ class _Smoothing:
 
     def __init__(self, nnf: NNF, num_vars: int):
         self.nnf = nnf
-        self.size = 1
-        while self.size < num_vars:
-            self.size <<= 1
+        self.size = tree_size(num_vars)
         self.num_vars = num_vars
         self._blocks: dict[int, int] = {}
         self._ranges: dict[tuple[int, int], int] = {}
@@ -341,23 +296,9 @@ class _Smoothing:
             return self.nnf.true
         node = self._ranges.get((a, b))
         if node is None:
-            node = self._ranges[(a, b)] = self._tile(a, b)
+            node = self._ranges[(a, b)] = self.nnf.conjoin(
+                [self._block(i) for i in tiling(a, b, self.size)])
         return node
-
-    def _tile(self, a: int, b: int) -> int:
-        found = []
-        a += self.size
-        b += self.size
-        while a < b:
-            if a & 1:
-                found.append(self._block(a))
-                a += 1
-            if b & 1:
-                b -= 1
-                found.append(self._block(b))
-            a >>= 1
-            b >>= 1
-        return self.nnf.conjoin(found)
 
     def _block(self, index: int) -> int:
         node = self._blocks.get(index)

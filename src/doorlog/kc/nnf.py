@@ -16,13 +16,20 @@ are absorbed, single children are returned, children are deduplicated.
 >>> f = nnf.disjoin([nnf.conjoin([x, y]), nnf.literal(0, False)])
 >>> nnf.conjoin([x, nnf.true]) == x, nnf.disjoin([x, nnf.true]) == nnf.true
 (True, True)
->>> sorted(nnf.variables(f))
-[0, 1]
+>>> nnf.below([f]) == sorted({x, y, nnf.literal(0, False), nnf.conjoin([x, y]), f})
+True
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
+from typing import TYPE_CHECKING
+
+from doorlog.errors import InvalidArgument
+from doorlog.kc.bdd.walk import dot_escape
+
+if TYPE_CHECKING:  # numpy is imported on first flattening
+    from doorlog.kc.flat import FlatCircuit
 
 LIT_TRUE, LIT_FALSE, AND, OR = 0, 1, 2, 3
 """Node kinds: a positive literal, a negative literal, a conjunction, a disjunction."""
@@ -36,7 +43,7 @@ class NNF:
         self.vars: list[int] = []
         """The variable of a literal node; -1 for gates."""
         self.children: list[tuple[int, ...]] = []
-        self._unique: dict[tuple, int] = {}
+        self._unique: dict[tuple[int, int, tuple[int, ...]], int] = {}
         self.false = self._node(OR, -1, ())
         self.true = self._node(AND, -1, ())
 
@@ -84,13 +91,10 @@ class NNF:
                 stack.extend(self.children[node])
         return sorted(seen)
 
-    def variables(self, root: int) -> set[int]:
-        return {self.vars[n] for n in self.below([root]) if self.kinds[n] <= LIT_FALSE}
-
     def edge_count(self, roots: Iterable[int]) -> int:
         return sum(len(self.children[n]) for n in self.below(roots))
 
-    def flatten(self, roots: Mapping[str, int], num_vars: int):
+    def flatten(self, roots: Mapping[str, int], num_vars: int) -> FlatCircuit:
         """The circuit below ``roots`` as numpy arrays, for batched evaluation."""
         from doorlog.kc.flat import FlatCircuit
 
@@ -108,14 +112,15 @@ class NNF:
             else:
                 label = ("∧" if kind == AND else "∨") if self.children[node] else (
                     "⊤" if kind == AND else "⊥")
-            lines.append(f'  n{node} [label="{_escape(label)}"];')
+            lines.append(f'  n{node} [label="{dot_escape(label)}"];')
             lines.extend(f"  n{node} -> n{child};" for child in self.children[node])
         for name, node in roots.items():
-            lines.append(f'  "{_escape(name)}" [shape=box];')
-            lines.append(f'  "{_escape(name)}" -> n{node};')
+            lines.append(f'  "{dot_escape(name)}" [shape=box];')
+            lines.append(f'  "{dot_escape(name)}" -> n{node};')
         lines.append("}")
         return "\n".join(lines) + "\n"
 
 
-def _escape(text: str) -> str:
-    return text.replace("\\", "\\\\").replace('"', '\\"')
+def unknown_root(root: str, roots: Iterable[str]) -> InvalidArgument:
+    """The error for a root name that a circuit does not have."""
+    return InvalidArgument(f"No root named {root!r}; this circuit has {sorted(roots)}")

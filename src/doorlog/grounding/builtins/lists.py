@@ -12,7 +12,7 @@ from doorlog.grounding.builtins import (
     check_mode,
     unified,
 )
-from doorlog.grounding.order import sort_terms
+from doorlog.grounding.standard_order import sort_terms
 from doorlog.grounding.unify import Bindings
 from doorlog.terms import (
     Number,

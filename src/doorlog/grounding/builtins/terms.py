@@ -17,7 +17,7 @@ from doorlog.grounding.builtins import (
     succeed_if,
     unified,
 )
-from doorlog.grounding.order import compare_terms
+from doorlog.grounding.standard_order import compare_terms
 from doorlog.grounding.unify import Bindings, rename, unify
 from doorlog.terms import (
     Number,

@@ -14,7 +14,7 @@ sub-problems share nodes.
 The circuit mentions only the formula's own variables.  A propagated
 auxiliary literal becomes true, and a decision on an auxiliary variable keeps
 its two branches disjoint because every auxiliary variable is a function of
-the formula's variables (see :mod:`doorlog.kc.cnf`): two models of a
+the formula's variables (see :mod:`doorlog.kc.ddnnf.cnf`): two models of a
 reachable sub-problem that agree on the formula's variables but not on an
 auxiliary one would extend to two such models of the whole CNF.  For the same
 reason no auxiliary variable is ever free in a satisfiable branch.  Formula
@@ -30,17 +30,16 @@ ladders, social networks, Naive Bayes) and on long chains:
   after the formula's variables, bottom-up, and the formula numbers its own
   variables deepest first).  Short clauses are where propagation happens, and
   deciding a gate (an atom, a body) cuts a Tseitin encoding like a cut of the
-  program.  This beat plain occurrence counts by 1.2-1.5x, and "formula
-  variables first" (which settles the gates by propagation but cuts nothing)
-  by 20x on grid 4; a static min-degree elimination order (c2d-like; width
-  20-40 on the cycle-broken grids and social networks) was slower still.
+  program.  It beat plain occurrence counts, "formula variables first" (which
+  settles the gates by propagation but cuts nothing) and a static min-degree
+  elimination order (c2d-like) on those families.
 - Long components (the variables' breadth-first positions, from a peripheral
   variable of the root's clauses, span ``SPAN_MIN`` or more) are cut in the
   middle instead: the variable nearest the median position, or nearest the
   position of the decision just made when the component still spans it, so
   that a cut (one rung of a ladder) is completed before moving on.  Peeling a
-  chain from one end costs a scan of the rest per decision (quadratic: a
-  1,000-gate chain took 51 s); halving it takes 2 s.
+  chain from one end costs a scan of the rest per decision (quadratic);
+  halving it is near-linear.
 
 Both scores are read off the component analysis; VSADS-style activity would
 need clause learning.
@@ -52,24 +51,34 @@ construction), so depth is bounded by memory, not by Python's recursion limit.
 from __future__ import annotations
 
 from array import array
+from collections.abc import Generator, Iterable
+from typing import Any
 
-from doorlog.kc.bdd import NodeLimitExceeded
-from doorlog.kc.cnf import CNF
+from doorlog.kc.circuit import NodeLimitExceeded
+from doorlog.kc.ddnnf.cnf import CNF
 from doorlog.kc.nnf import NNF
+
+Component = tuple[bytes, list[int], list[int], int]
+"""A component: (cache key, clause ids, variables, branching variable)."""
+Search = Generator[Component, int, int]
+"""A search step: yields the components it needs, is sent their nodes, returns its node."""
 
 JW_SHIFT = 24
 """A clause of ``k`` residual literals adds ``2 ** (JW_SHIFT - k)`` (0 past the shift)."""
 SPAN_MIN = 16
-"""Components whose positions span this much are cut in the middle (see above)."""
+"""Components whose positions span this much are cut in the middle (see above);
+the default of :class:`DPLLCompiler`'s ``span_min``."""
 
 
 class DPLLCompiler:
     """Compiles roots of one CNF into one shared NNF, with one component cache."""
 
-    def __init__(self, cnf: CNF, nnf: NNF, node_limit: int | None = None):
+    def __init__(self, cnf: CNF, nnf: NNF, node_limit: int | None = None,
+                 span_min: int = SPAN_MIN):
         self.cnf = cnf
         self.nnf = nnf
         self.node_limit = node_limit
+        self.span_min = span_min
         lit_count = 2 * cnf.var_count
         self.truth = [False] * lit_count
         """Per literal, whether it is assigned true."""
@@ -87,7 +96,7 @@ class DPLLCompiler:
         self.lit_nodes = [nnf.literal(lit >> 1, not lit & 1) for lit in range(2 * inputs)]
         self.smooth_nodes = [nnf.disjoin([self.lit_nodes[2 * v], self.lit_nodes[2 * v + 1]])
                              for v in range(inputs)]
-        self.cache: dict[tuple, int] = {}
+        self.cache: dict[bytes, int] = {}
         longest = max((len(c) for c in cnf.clauses), default=0)
         self.jw = [1 << max(0, JW_SHIFT - k) if k <= JW_SHIFT else 0 for k in range(longest + 1)]
         self.stamp = 0
@@ -104,7 +113,7 @@ class DPLLCompiler:
         self._use(clauses)
         stack = [self._branch(self.cnf.units + assumptions, clauses,
                               range(self.cnf.input_count))]
-        value = None
+        value: Any = None  # None starts a fresh step; a node resumes a waiting one
         while stack:
             try:
                 component = stack[-1].send(value)
@@ -114,6 +123,7 @@ class DPLLCompiler:
                 continue
             stack.append(self._component(component))
             value = None
+        assert isinstance(value, int)  # the root's step returned its node
         return value
 
     def _use(self, clause_ids: list[int]) -> None:
@@ -122,9 +132,11 @@ class DPLLCompiler:
             return
         self._in_use = tuple(clause_ids)
         lit_count = 2 * self.cnf.var_count
-        self.implications = implications = [[] for _ in range(lit_count)]
-        self.occurrences = occurrences = [[] for _ in range(lit_count)]
-        self.var_occurrences = var_occurrences = [[] for _ in range(self.cnf.var_count)]
+        implications: list[list[int]] = [[] for _ in range(lit_count)]
+        occurrences: list[list[int]] = [[] for _ in range(lit_count)]
+        var_occurrences: list[list[int]] = [[] for _ in range(self.cnf.var_count)]
+        self.implications, self.occurrences = implications, occurrences
+        self.var_occurrences = var_occurrences
         for cid in clause_ids:
             clause = self.clauses[cid]
             for lit in clause:
@@ -171,7 +183,7 @@ class DPLLCompiler:
 
     # --- search --------------------------------------------------------------------
 
-    def _component(self, component: tuple):
+    def _component(self, component: Component) -> Search:
         """Generator: the decision node of one component, cached under its key."""
         key, clauses, variables, var = component
         high = yield from self._branch([2 * var], clauses, variables)
@@ -182,7 +194,7 @@ class DPLLCompiler:
             raise NodeLimitExceeded(f"d-DNNF grew past {self.node_limit} nodes")
         return node
 
-    def _branch(self, lits: list[int], clauses, variables):
+    def _branch(self, lits: list[int], clauses: list[int], variables: Iterable[int]) -> Search:
         """Generator: assume ``lits``, propagate, conjoin the sub-components' nodes.
 
         Yields each sub-component missing from the cache and is sent its node.
@@ -259,7 +271,8 @@ class DPLLCompiler:
 
     # --- components ----------------------------------------------------------------
 
-    def _analyse(self, clauses, variables, cut: int) -> tuple[list[tuple], list[int]]:
+    def _analyse(self, clauses: list[int], variables: Iterable[int],
+                 cut: int) -> tuple[list[Component], list[int]]:
         """The components of the unsatisfied ``clauses``, and the free formula variables.
 
         A component is ``(key, clause ids, variables, branching variable)``;
@@ -290,7 +303,7 @@ class DPLLCompiler:
                 and not truth[2 * var] and not truth[2 * var + 1]]
         return components, free
 
-    def _collect(self, first: int, stamp: int, cut: int) -> tuple:
+    def _collect(self, first: int, stamp: int, cut: int) -> Component:
         """The component of active clause ``first``, by search over shared variables."""
         mark, free_of, var_mark = self.clause_mark, self.free_of, self.var_mark
         var_occurrences, jw = self.var_occurrences, self.jw
@@ -326,7 +339,7 @@ class DPLLCompiler:
             scores.append(score)
         positions = [self.position[var] for var in component_vars]
         low, high = min(positions), max(positions)
-        if high - low >= SPAN_MIN:
+        if high - low >= self.span_min:
             best = self._middle(component_vars, positions, scores,
                                 cut if low < cut < high else sorted(positions)[len(positions) // 2])
         component_clauses.sort()

@@ -18,9 +18,9 @@ equivalences alone do not give (a loop could support itself).  Two exact
 encodings, both of functional gates:
 
 - ProbLog's proof unfolding (:class:`_Unfolding`): a copy of an atom per set
-  of ancestors it may not use.  Small on the benchmark families (grid 5:
-  1,490 gates, 22 smokers: 913) and 4-10x faster to compile than stages, but
-  exponential in the worst case, so it runs under a budget.
+  of ancestors it may not use.  Small on the benchmark families and faster
+  to compile than stages, but exponential in the worst case, so it runs
+  under a budget (:class:`UnfoldBudget`).
 - Past the budget, the stages of the immediate-consequence operator over the
   set: stage 0 is all false, stage ``k + 1`` evaluates the bodies over stage
   ``k``, and stage ``n`` is the least model (every stage that changes adds an
@@ -29,17 +29,17 @@ encodings, both of functional gates:
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-from doorlog.errors import NegativeCycle
-from doorlog.kc.bdd_compiler import strongly_connected_atoms
+from doorlog.kc import analysis
 from doorlog.kc.formula import Formula
 
 TRUE, FALSE = -1, -2
-UNFOLD_COPIES = (4096, 64)
-"""Proof unfolding of a cyclic set of n atoms makes at most 4096 + 64 n copies ..."""
-UNFOLD_WORK = 4_000_000
-"""... and visits at most this many atoms finding their keys, else stages take over."""
+CyclicBodies = dict[int, list[tuple[int, list[int]]]]
+"""Per atom of a cyclic set, its bodies as (literal of the rest, atoms of the set)."""
+CopyKey = tuple[int, frozenset[int]]
+"""A copy of an atom in proof unfolding: (atom, the ancestors it may not use)."""
 PAIRWISE_LIMIT = 6
 """Exactly-one groups up to this size forbid pairs directly; larger ones use a prefix-OR chain."""
 
@@ -87,16 +87,33 @@ class CNF:
         return ids
 
 
-def encode(formula: Formula) -> CNF:
+@dataclass(frozen=True)
+class UnfoldBudget:
+    """How far proof unfolding of one cyclic set may go before stages take over.
+
+    A set of n atoms gets at most ``copies + copies_per_atom * n`` copies,
+    and finding their keys may visit at most ``work`` atoms.
+    """
+
+    copies: int = 4096
+    copies_per_atom: int = 64
+    work: int = 4_000_000
+
+
+DEFAULT_UNFOLD = UnfoldBudget()
+
+
+def encode(formula: Formula, unfold: UnfoldBudget = DEFAULT_UNFOLD) -> CNF:
     """The CNF of ``formula``: its constraints as clauses, its roots as assumptions."""
-    return _Encoder(formula).cnf()
+    return _Encoder(formula, unfold).cnf()
 
 
 class _Encoder:
     """Builds the hash-consed gates of one formula, then its clauses."""
 
-    def __init__(self, formula: Formula):
+    def __init__(self, formula: Formula, unfold: UnfoldBudget):
         self.formula = formula
+        self.unfold = unfold
         self.next_var = formula.variable_count
         self.gates: dict[tuple[int, ...], int] = {}
         self.children: dict[int, tuple[int, ...]] = {}
@@ -106,7 +123,7 @@ class _Encoder:
 
     # --- gates ---------------------------------------------------------------------
 
-    def conj(self, lits) -> int:
+    def conj(self, lits: Iterable[int]) -> int:
         """The literal of the conjunction: a constant, a single literal or a (shared) gate."""
         kept: set[int] = set()
         for lit in lits:
@@ -128,7 +145,7 @@ class _Encoder:
             self.next_var += 1
         return gate
 
-    def disj(self, lits) -> int:
+    def disj(self, lits: Iterable[int]) -> int:
         return self.conj([lit ^ 1 for lit in lits]) ^ 1
 
     def literal(self, lit: int) -> int:
@@ -142,14 +159,13 @@ class _Encoder:
 
     def define_atoms(self) -> None:
         definitions = self.formula.definitions
-        needed = self._needed_atoms()
-        sccs = strongly_connected_atoms(definitions)
-        used = self._used_outside(sccs, needed)
+        needed = analysis.needed_atoms(self.formula)
+        sccs = analysis.strongly_connected_atoms(definitions)
+        used = analysis.used_outside(self.formula, sccs, needed)
         for scc in sccs:
-            cyclic = len(scc) > 1 or any(
-                abs(lit) == scc[0] for body in definitions[scc[0]] for lit in body)
+            cyclic = analysis.is_cyclic(definitions, scc)
             if cyclic:
-                self._check_positive(scc)
+                analysis.check_positive(definitions, scc)
             if needed.isdisjoint(scc):
                 continue
             if not cyclic:
@@ -161,37 +177,7 @@ class _Encoder:
             copies = _Unfolding(self, bodies).solve(targets)
             self.atoms.update(copies if copies is not None else self._unroll(scc, bodies))
 
-    def _used_outside(self, sccs: list[list[int]], needed: set[int]) -> set[int]:
-        """Atoms used by the roots, the indicators or a needed atom of another set."""
-        scc_of = {atom: i for i, scc in enumerate(sccs) for atom in scc}
-        used = {abs(lit) for lits in self.formula.roots.values() for lit in lits}
-        used |= {abs(lit) for _, lit in self.formula.indicators}
-        for atom in needed:
-            used.update(abs(lit) for body in self.formula.definitions[atom] for lit in body
-                        if scc_of.get(abs(lit), scc_of[atom]) != scc_of[atom])
-        return used
-
-    def _needed_atoms(self) -> set[int]:
-        """Atoms the roots and indicators depend on."""
-        definitions = self.formula.definitions
-        stack = [abs(lit) for lits in self.formula.roots.values() for lit in lits]
-        stack += [abs(lit) for _, lit in self.formula.indicators]
-        seen: set[int] = set()
-        while stack:
-            node = stack.pop()
-            if node not in seen and node in definitions:
-                seen.add(node)
-                stack.extend(abs(lit) for body in definitions[node] for lit in body)
-        return seen
-
-    def _check_positive(self, scc: list[int]) -> None:
-        members = set(scc)
-        for atom in scc:
-            for body in self.formula.definitions[atom]:
-                if any(lit < 0 and -lit in members for lit in body):
-                    raise NegativeCycle(f"Negative cycle detected among {len(scc)} ground atoms")
-
-    def _cyclic_bodies(self, scc: list[int]) -> dict[int, list[tuple[int, list[int]]]]:
+    def _cyclic_bodies(self, scc: list[int]) -> CyclicBodies:
         """Per atom of the set, its bodies as (literal of the rest, atoms of the set)."""
         members = set(scc)
         bodies = {}
@@ -204,7 +190,7 @@ class _Encoder:
             bodies[atom] = split
         return bodies
 
-    def _unroll(self, scc: list[int], bodies) -> dict[int, int]:
+    def _unroll(self, scc: list[int], bodies: CyclicBodies) -> dict[int, int]:
         """Stages of the consequence operator over the set, until they repeat or reach n."""
         stage = dict.fromkeys(scc, FALSE)
         for _ in range(len(scc)):
@@ -256,8 +242,8 @@ class _Encoder:
                 result.clauses.append(lits)
             used += lits
         for name, body in self.formula.roots.items():
-            lits = [self.literal(lit) for lit in body]
-            kept = None if FALSE in lits else sorted({lit for lit in lits if lit != TRUE})
+            assumed = [self.literal(lit) for lit in body]
+            kept = None if FALSE in assumed else sorted({lit for lit in assumed if lit != TRUE})
             result.roots[name] = kept
             used += kept or []
         self._gate_clauses(used, result)
@@ -291,14 +277,14 @@ class _Unfolding:
     gives up (None) past the budgets, since the copies can be exponential.
     """
 
-    def __init__(self, encoder: _Encoder, bodies: dict[int, list[tuple[int, list[int]]]]):
+    def __init__(self, encoder: _Encoder, bodies: CyclicBodies):
         self.encoder = encoder
         self.bodies = bodies
         self.successors = {atom: {b for _, inside in split for b in inside}
                            for atom, split in bodies.items()}
         self.work = 0
 
-    def _key(self, atom: int, blocked: frozenset[int]) -> tuple[int, frozenset[int]]:
+    def _key(self, atom: int, blocked: frozenset[int]) -> CopyKey:
         seen = {atom}
         stack = [atom]
         border = set()
@@ -314,11 +300,11 @@ class _Unfolding:
 
     def solve(self, targets: list[int]) -> dict[int, int] | None:
         """The literal of each target atom, or None past the budgets."""
-        base, per_atom = UNFOLD_COPIES
-        budget = base + per_atom * len(self.bodies)
-        copies: dict[tuple[int, frozenset[int]], int] = {}
-        children: dict[tuple[int, frozenset[int]], list] = {}
-        stack = [(atom, frozenset()) for atom in targets]
+        limits = self.encoder.unfold
+        budget = limits.copies + limits.copies_per_atom * len(self.bodies)
+        copies: dict[CopyKey, int] = {}
+        children: dict[CopyKey, list[tuple[int, list[CopyKey | None]]]] = {}
+        stack: list[CopyKey] = [(atom, frozenset()) for atom in targets]
         while stack:
             key = stack[-1]
             if key in copies:
@@ -326,7 +312,7 @@ class _Unfolding:
                 continue
             kids = children.get(key)
             if kids is None:
-                if len(children) >= budget or self.work > UNFOLD_WORK:
+                if len(children) >= budget or self.work > limits.work:
                     return None
                 atom, blocked = key
                 inner = blocked | {atom}
