@@ -75,7 +75,7 @@ def deterministic_predicates(db: ClauseDB) -> set[Key]:
             excluded.add(head)
         for called in called_predicates(clause.body, through_control=True):
             if called is UNKNOWN or not (called in db or called in BUILTINS
-                                         or called in CONTROL):
+                                         or called in CONTROL):  # (externs are in db)
                 excluded.add(head)
             elif called in db:
                 callers.setdefault(called, set()).add(head)

@@ -25,6 +25,7 @@ files and running directives is the loader's job (``doorlog.loader``).
 from __future__ import annotations
 
 import enum
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -96,11 +97,15 @@ class ClauseDB:
         self._split: set[tuple[str, int]] = set()
         """Predicates with negative heads, whose positive clauses define ``'h$pos'``."""
         self.loaded: set[Path] = set()
+        self.externs: dict[tuple[str, int], Callable] = {}
+        """Predicates the program's Python modules define (``:- use_module('m.py')``),
+        called as builtins (see ``doorlog.grounding.builtins.builtin_for``)."""
         self.unknown_fails = False
         """``:- unknown(fail).`` was given: calls of undefined predicates fail."""
 
     def __contains__(self, key: tuple[str, int]) -> bool:
-        return key in self._by_key
+        """Whether the program defines the predicate (clauses, ``dynamic`` or a Python extern)."""
+        return key in self._by_key or key in self.externs
 
     def add(self, head: Term, body: Term_, kind: Kind, probability: Term_ | None = None,
             group: int | None = None, head_position: int = 0,

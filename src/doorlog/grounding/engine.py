@@ -37,7 +37,7 @@ from doorlog.grounding.analysis import (
     sensitive_predicates,
 )
 from doorlog.grounding.arithmetic import evaluate
-from doorlog.grounding.builtins import BUILTINS, CONTROL, callable_goal
+from doorlog.grounding.builtins import BUILTINS, CONTROL, builtin_for, callable_goal
 from doorlog.grounding.clausedb import Clause, ClauseDB, Kind, conjuncts, is_learnable
 from doorlog.grounding.ground_program import CERTAIN, GroundProgram
 from doorlog.grounding.sld import Fallback, Solver
@@ -120,7 +120,7 @@ class Grounder:
         if self._sensitive is None:
             self._sensitive = sensitive_predicates(self.db)
         signature = (goal.functor, goal.arity)
-        if signature in CONTROL or (signature in BUILTINS and not goal.quoted):
+        if signature in CONTROL or builtin_for(goal, self.db.externs) is not None:
             return goal_is_sensitive(goal, self._sensitive)
         return goal.key in self._sensitive
 
@@ -264,7 +264,7 @@ class Grounder:
     def _evaluate(self, table: Table):
         goal = table.goal
         calls = Mode.CALL if table.proofs is None else Mode.PROOFS
-        if (goal.functor, goal.arity) in CONTROL or (goal.functor, goal.arity) in BUILTINS:
+        if (goal.functor, goal.arity) in CONTROL or builtin_for(goal, self.db.externs):
             for bindings, lits in (yield from self._solve_goal(goal, calls)):
                 self._add_answer(table, substitute(goal, bindings), lits)
             return
@@ -401,8 +401,8 @@ class Grounder:
         signature = (goal.functor, goal.arity)
         if signature in CONTROL:
             return (yield from self._solve_control(goal, signature, calls))
-        builtin = BUILTINS.get(signature)
-        if builtin is not None and not goal.quoted:
+        builtin = builtin_for(goal, self.db.externs)
+        if builtin is not None:
             return [(ext, ()) for ext in builtin(goal.args, goal)]
         self.check_defined(goal)
         if self._is_deterministic(goal):

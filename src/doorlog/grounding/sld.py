@@ -45,7 +45,7 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 from doorlog.errors import CallModeError
-from doorlog.grounding.builtins import BUILTINS, callable_goal
+from doorlog.grounding.builtins import builtin_for, callable_goal
 from doorlog.grounding.clausedb import ClauseDB
 from doorlog.grounding.tables import GroundingLimits
 from doorlog.grounding.unify import Bindings, rename, substitute, unify, variant_key
@@ -173,8 +173,8 @@ class Solver:
             return (Term("\\+", (check,)), frame, cont)
         if arity == 3 and name == "findall":
             return self._findall(goal, cont, choices, store)
-        builtin = BUILTINS.get((name, arity))
-        if builtin is not None and not goal.quoted:
+        builtin = builtin_for(goal, self.db.externs)
+        if builtin is not None:
             options = ((bindings, cont) for bindings in builtin(goal.args, goal))
             return self._choose(options, choices, store)
         return self._call(goal, frame, cont, choices, store)

@@ -18,7 +18,7 @@ standard order keep them apart.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping
 
 from doorlog.errors import CallModeError, InvalidArgumentType, Location
 from doorlog.grounding.unify import Bindings, unify
@@ -47,6 +47,16 @@ INSTANTIATION_TESTS: set[tuple[str, int]] = set()
 """The builtins whose success depends on how instantiated their arguments are,
 not only on what they unify with (``var/1``, ``==/2``, ``\\=/2``, the standard
 order): see :mod:`doorlog.grounding.analysis`."""
+
+
+def builtin_for(goal: Term, externs: Mapping[tuple[str, int], Builtin]) -> Builtin | None:
+    """The builtin a goal calls: doorlog's own (for unquoted names), else one the
+    program's Python modules define (``ClauseDB.externs``), else None."""
+    if not goal.quoted:
+        found = BUILTINS.get((goal.functor, len(goal.args)))
+        if found is not None:
+            return found
+    return externs.get(goal.key) if externs else None
 
 
 def builtin(name: str, arity: int,
@@ -173,5 +183,6 @@ def _add_args(goal: Term) -> Term:
 
 from doorlog.grounding.builtins import atoms, lists, numbers, terms  # noqa: E402  (registers)
 
-__all__ = ["BUILTINS", "CONTROL", "INSTANTIATION_TESTS", "atoms", "builtin", "callable_goal",
+__all__ = ["BUILTINS", "CONTROL", "INSTANTIATION_TESTS", "atoms", "builtin", "builtin_for",
+           "callable_goal",
            "check_mode", "lists", "numbers", "terms", "unified"]
