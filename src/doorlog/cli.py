@@ -308,6 +308,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("InternalError: recursion too deep (please report this program)",
               file=sys.stderr)
         return 2
+    except Exception as error:  # a bug of doorlog's: one line, not a traceback
+        print(f"InternalError: {type(error).__name__}: {error} (please report this program)",
+              file=sys.stderr)
+        return 2
 
 
 def report(error: DoorlogError) -> int:

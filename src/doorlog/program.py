@@ -22,7 +22,7 @@ from doorlog.errors import (
     UsageError,
 )
 from doorlog.grounding.clausedb import ClauseDB
-from doorlog.grounding.engine import Grounder
+from doorlog.grounding.engine import Grounder, Subquery
 from doorlog.grounding.tables import GroundingLimits
 from doorlog.grounding.unify import substitute
 from doorlog.inference import Observation, conditional_probabilities
@@ -95,7 +95,7 @@ class Program:
         if knowledge not in compilers():
             raise UsageError(f"Unknown knowledge compiler {knowledge!r}; choose from "
                              f"{', '.join(compilers())}")
-        grounder = Grounder(self.db, limits)
+        grounder = Grounder(self.db, limits, subquery=self._subquery(limits, knowledge))
         observed = self._program_evidence(grounder) + [
             (as_atom(atom), evidence_value(value)) for atom, value in _pairs(evidence)]
         observations = [_observe(grounder, atom, value) for atom, value in observed]
@@ -112,6 +112,26 @@ class Program:
             literals.update(_open_query_filter(term, found, dropped))
         return conditional_probabilities(grounder.program, literals, observations, knowledge,
                                          portfolio)
+
+    def _subquery(self, limits: GroundingLimits | None, knowledge: str) -> Subquery:
+        """subquery/2,3 for this program: each answer of a goal with P(answer | evidence),
+        from a grounding of its own (and so a circuit of its own)."""
+
+        def subquery(goal: Term, evidence: list[Term_]) -> list[tuple[Term_, float]]:
+            grounder = Grounder(self.db, limits, subquery=subquery)
+            observations = [_observe(grounder, *_evidence_atom(atom)) for atom in evidence]
+            answers = grounder.solve(goal)
+            names = {answer_name(term): (term, lit) for term, lit in answers}
+            for term, lit in answers:
+                if lit and not is_ground(term):
+                    raise NonGroundQuery(f"subquery of a goal that stays non-ground: {term}",
+                                         goal.location)
+            probabilities = conditional_probabilities(
+                grounder.program, {n: lit for n, (_, lit) in names.items()}, observations,
+                knowledge)
+            return [(term, probabilities[name]) for name, (term, _) in names.items()]
+
+        return subquery
 
     def _program_queries(self, grounder: Grounder) -> list[Term_]:
         if ("query", 1) not in self.db:
@@ -137,10 +157,7 @@ class Program:
         found = []
         if ("evidence", 1) in self.db:
             for answer, _ in grounder.solve(Term("evidence", (Var("E"),))):
-                atom = answer.args[0]
-                negated = type(atom) is Term and atom.functor in ("\\+", "not") \
-                    and atom.arity == 1
-                found.append((atom.args[0], False) if negated else (atom, True))
+                found.append(_evidence_atom(answer.args[0]))
         if ("evidence", 2) in self.db:
             for answer, _ in grounder.solve(Term("evidence", (Var("E"), Var("V")))):
                 atom, value = answer.args
@@ -192,6 +209,13 @@ def _pairs(evidence: object) -> list[tuple[object, object]]:
             return [tuple(p) for p in pairs]
     raise UsageError(f"Evidence must be a mapping of atoms to True/False or a list of "
                      f"(atom, value) pairs, not {evidence!r}")
+
+
+def _evidence_atom(atom: Term_) -> tuple[Term_, bool]:
+    """An evidence atom as ProbLog writes it, ``\\+ a`` (or ``not a``) for a false one."""
+    if type(atom) is Term and atom.functor in ("\\+", "not") and atom.arity == 1:
+        return atom.args[0], False
+    return atom, True
 
 
 def _observe(grounder: Grounder, atom: Term_, value: bool) -> Observation:

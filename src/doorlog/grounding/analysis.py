@@ -36,7 +36,12 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-from doorlog.grounding.builtins import BUILTINS, CONTROL, INSTANTIATION_TESTS
+from doorlog.grounding.builtins import (
+    BUILTINS,
+    CONTROL,
+    DATABASE_BUILTINS,
+    INSTANTIATION_TESTS,
+)
 from doorlog.grounding.clausedb import ClauseDB, Kind
 from doorlog.terms import Term, Term_, Var
 
@@ -75,7 +80,7 @@ def deterministic_predicates(db: ClauseDB) -> set[Key]:
             excluded.add(head)
         for called in called_predicates(clause.body, through_control=True):
             if called is UNKNOWN or not (called in db or called in BUILTINS
-                                         or called in CONTROL):  # (externs are in db)
+                                         or called in CONTROL or called in DATABASE_BUILTINS):
                 excluded.add(head)
             elif called in db:
                 callers.setdefault(called, set()).add(head)
@@ -95,7 +100,8 @@ def goal_is_sensitive(goal: Term_, predicates: set[Key]) -> bool:
 
 
 _CONTROL_GOALS = {("->", 2): (0, 1), ("\\+", 1): (0,), ("not", 1): (0,),
-                  ("findall", 3): (1,), ("forall", 2): (0, 1)}
+                  ("findall", 3): (1,), ("forall", 2): (0, 1), ("all", 3): (1,),
+                  ("all_or_none", 3): (1,)}
 """The arguments of the control constructs that are goals."""
 
 

@@ -30,7 +30,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from doorlog.errors import DoorlogError, Location, ParseError
-from doorlog.terms import TRUE, Term, Term_, Var, variables
+from doorlog.parser.reader import AGGREGATE
+from doorlog.terms import TRUE, Term, Term_, Var, make_list, variables
 
 
 class Kind(enum.Enum):
@@ -190,6 +191,20 @@ def _indexable(arg: Term_) -> bool:
     return type(arg) is not Var and not (type(arg) is Term and arg.args)
 
 
+def aggregated(head: Term_, body: Term_) -> tuple[Term_, Term_]:
+    """ProbLog's aggregate clause ``p(G1, ..., avg<X>) :- Body`` as the rule that
+    computes it: ``p(G1, ..., R) :- aggregate(avg, X, [G1, ...], Body, ([G1, ...], R))``
+    (``aggregate/5`` is library(aggregate)'s); any other clause as it is."""
+    if not (type(head) is Term and head.args and type(head.args[-1]) is Term
+            and head.args[-1].functor == AGGREGATE and head.args[-1].arity == 2):
+        return head, body
+    function, value = head.args[-1].args
+    group, result = make_list(head.args[:-1]), Var("Result")
+    rule = Term("aggregate", (function, value, group, body, Term(",", (group, result))),
+                location=head.location)
+    return Term(head.functor, head.args[:-1] + (result,), head.quoted, head.location), rule
+
+
 def add_clause(db: ClauseDB, head: Term_, body: Term_, location: Location | None) -> None:
     if type(head) is Term and head.functor == "::" and head.arity == 2:
         prob, atom = head.args
@@ -199,6 +214,7 @@ def add_clause(db: ClauseDB, head: Term_, body: Term_, location: Location | None
     elif type(head) is Term and head.functor == ";" and head.arity == 2:
         _add_disjunction(db, head, body, location)
     else:
+        head, body = aggregated(head, body)
         atom, negative = _literal(head, location)
         db.add(atom, body, Kind.RULE, location=location, negative=negative)
 

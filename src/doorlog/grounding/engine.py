@@ -19,10 +19,9 @@ a findall/3 over one is an indirect cycle (its answer list would not be final).
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping
 
 from doorlog.errors import (
-    CallModeError,
     GroundingLimitError,
     IndirectCallCycleError,
     InvalidValue,
@@ -32,34 +31,44 @@ from doorlog.errors import (
     UnknownClause,
 )
 from doorlog.grounding.analysis import (
-    deterministic_predicates,
     goal_is_sensitive,
     sensitive_predicates,
 )
 from doorlog.grounding.arithmetic import evaluate
-from doorlog.grounding.builtins import BUILTINS, CONTROL, builtin_for, callable_goal
-from doorlog.grounding.clausedb import Clause, ClauseDB, Kind, conjuncts, is_learnable
+from doorlog.grounding.builtins import CONTROL, builtin_for, callable_goal
+from doorlog.grounding.clausedb import Clause, ClauseDB, Kind, is_learnable
+from doorlog.grounding.goals import Answers, GoalSolver, Literals
 from doorlog.grounding.ground_program import CERTAIN, GroundProgram
-from doorlog.grounding.sld import Fallback, Solver
-from doorlog.grounding.tables import PROOF_MODES, Frame, GroundingLimits, Mode, Status, Table
+from doorlog.grounding.sld import Solver
+from doorlog.grounding.tables import (
+    COMPLETE_MODES,
+    PROOF_MODES,
+    Frame,
+    GroundingLimits,
+    Mode,
+    Status,
+    Table,
+)
 from doorlog.grounding.unify import Bindings, rename, substitute, unify, variant_key
-from doorlog.terms import NIL, Term, Term_, Var, format_brief, is_ground, list_items, make_list
+from doorlog.terms import Term, Term_, Var, format_brief, is_ground
 
-Literals = tuple[int, ...]
-Solution = tuple[Bindings, Literals]
-Answers = list[tuple[Term_, int]]
-"""A table's answers: (instance of the call, literal; 0 when certainly true)."""
+Subquery = Callable[[Term, list[Term_]], list[tuple[Term_, float]]]
+"""(goal, evidence atoms) -> (answer, probability) pairs: see ``Grounder.subquery``."""
 
 _PUSHED = object()
 _RAISE = "; if it does end, raise the limit (GroundingLimits({}=...), doorlog query --{})"
 
 
-class Grounder:
+class Grounder(GoalSolver):
     """Grounds calls against a clause database into one shared ``GroundProgram``."""
 
     def __init__(self, db: ClauseDB, limits: GroundingLimits | None = None,
-                 learnable: Mapping[int, float] | None = None):
+                 learnable: Mapping[int, float] | None = None,
+                 subquery: Subquery | None = None):
         self.db = db
+        self.subquery = subquery
+        """How ``subquery/2,3`` computes probabilities: a query in a program of
+        its own (``Program`` gives one; grounding cannot run inference itself)."""
         self.limits = limits or GroundingLimits()
         self.learnable = learnable or {}
         """Current values of learnable ``t(...)`` probabilities, by clause index."""
@@ -75,6 +84,8 @@ class Grounder:
         self._proof_count = 0
         self._incomplete_reads = 0
         self._dfs_counter = 0
+        self._runs = 0
+        """Trampoline runs under way: try_call/N solves its goal in a run of its own."""
 
     # --- public ----------------------------------------------------------------
 
@@ -82,6 +93,11 @@ class Grounder:
         """Every answer to ``goal`` with its literal in ``self.program``."""
         goal = callable_goal(goal, getattr(goal, "location", None))
         table = self._table(goal, goal.location)
+        if table.status is Status.ACTIVE or table.status is Status.EVALUATED or (
+                table.status is Status.STALE):
+            raise IndirectCallCycleError(
+                f"try_call/N over a call of {goal.signature} that is still being evaluated "
+                f"(a recursion through try_call/N)", goal.location)
         if table.status is not Status.COMPLETE:
             self._run(table)
         return self._answer_list(table)
@@ -120,13 +136,24 @@ class Grounder:
         if self._sensitive is None:
             self._sensitive = sensitive_predicates(self.db)
         signature = (goal.functor, goal.arity)
-        if signature in CONTROL or builtin_for(goal, self.db.externs) is not None:
+        if signature in CONTROL or builtin_for(goal, self.db) is not None:
             return goal_is_sensitive(goal, self._sensitive)
         return goal.key in self._sensitive
 
     def _run(self, root: Table) -> None:
         stack: list[Frame] = []
         tarjan: list[Table] = []
+        self._runs += 1
+        try:
+            self._trampoline(root, stack, tarjan)
+        except BaseException:
+            for table in tarjan:  # left half-evaluated: evaluate them afresh if called again
+                _reset(table)
+            raise
+        finally:
+            self._runs -= 1
+
+    def _trampoline(self, root: Table, stack: list[Frame], tarjan: list[Table]) -> None:
         self._push(root, Mode.CALL, None, stack, tarjan)
         reply = None
         while stack:
@@ -154,6 +181,7 @@ class Grounder:
                 f"in {table.goal.signature} (calls such as {format_brief(table.goal)} never "
                 f"end){_RAISE.format('max_depth', 'max-depth')}", table.location)
         table.status = Status.ACTIVE
+        table.run = self._runs
         if table.proofs is not None:
             table.proofs.clear()  # a table is pushed again to re-evaluate it
         table.index = table.low = self._dfs_counter
@@ -175,6 +203,10 @@ class Grounder:
         if status is Status.COMPLETE:
             return self._answer_list(table)
         if status is Status.ACTIVE or status is Status.EVALUATED:
+            if table.run != self._runs:
+                raise IndirectCallCycleError(
+                    f"try_call/N over a call of {goal.signature} that is still being "
+                    f"evaluated (a recursion through try_call/N)", site or goal.location)
             if mode is not Mode.CALL:
                 raise self._cycle_error(mode, table, goal, site, stack)
             caller.low = min(caller.low, table.index)
@@ -189,7 +221,7 @@ class Grounder:
         if table.low < table.index:
             table.status = Status.EVALUATED
             stack.pop()
-            if frame.mode is Mode.NEGATION or frame.mode is Mode.AGGREGATE:
+            if frame.mode in COMPLETE_MODES:
                 raise self._cycle_error(frame.mode, table, table.goal, frame.site, stack)
             caller = stack[-1].table
             caller.low = min(caller.low, table.low)
@@ -237,8 +269,8 @@ class Grounder:
         if mode is Mode.NEGATION:
             return NegativeCycle(f"Negative cycle detected: {goal} depends on its own "
                                  f"negation ({cycle})", location)
-        return IndirectCallCycleError(f"Indirect cycle detected (passing through findall/3): "
-                                      f"{cycle}", location)
+        return IndirectCallCycleError(f"Indirect cycle detected (passing through "
+                                      f"{mode.value}): {cycle}", location)
 
     def _answer_list(self, table: Table) -> Answers:
         if table.final is not None:
@@ -264,7 +296,7 @@ class Grounder:
     def _evaluate(self, table: Table):
         goal = table.goal
         calls = Mode.CALL if table.proofs is None else Mode.PROOFS
-        if (goal.functor, goal.arity) in CONTROL or builtin_for(goal, self.db.externs):
+        if (goal.functor, goal.arity) in CONTROL or builtin_for(goal, self.db):
             for bindings, lits in (yield from self._solve_goal(goal, calls)):
                 self._add_answer(table, substitute(goal, bindings), lits)
             return
@@ -364,22 +396,6 @@ class Grounder:
                                clause.location)
         return float(value)
 
-    # --- solving goals -----------------------------------------------------------------
-
-    def _solve_conj(self, goals: Sequence[Term_], bindings: Bindings, calls: Mode = Mode.CALL):
-        """Solutions of a conjunction, in SLD order; ``calls``: the mode of its calls
-        (``Mode.PROOFS`` to get one solution per proof)."""
-        partials: list[Solution] = [(bindings, ())]
-        for goal in goals:
-            extended: list[Solution] = []
-            for b, lits in partials:
-                for ext, more in (yield from self._solve_goal(substitute(goal, b), calls)):
-                    extended.append(({**b, **ext} if ext else b, lits + more))
-            partials = extended
-            if not partials:
-                break
-        return partials
-
     def literal(self, atom: Term_) -> int | None:
         """The literal of a ground atom (``0`` if certain), or None if it has no proof."""
         if type(atom) is Term:
@@ -390,164 +406,16 @@ class Grounder:
     def check_defined(self, goal: Term) -> None:
         """Calling a predicate without any clause is an error (ProbLog's UnknownClause),
         or a failure after ``:- unknown(fail).``."""
-        signature = (goal.functor, goal.arity)
-        if signature not in CONTROL and goal.key not in self.db and not (
-                signature in BUILTINS and not goal.quoted) and not self.db.unknown_fails:
+        if (goal.functor, goal.arity) not in CONTROL and goal.key not in self.db and (
+                builtin_for(goal, self.db) is None) and not self.db.unknown_fails:
             raise UnknownClause(f"No clauses found for '{goal.signature}'", goal.location)
 
-    def _solve_goal(self, goal: Term_, calls: Mode = Mode.CALL):
-        """All solutions of one instantiated goal: (new bindings, literals) pairs."""
-        goal = callable_goal(goal, None)
-        signature = (goal.functor, goal.arity)
-        if signature in CONTROL:
-            return (yield from self._solve_control(goal, signature, calls))
-        builtin = builtin_for(goal, self.db.externs)
-        if builtin is not None:
-            return [(ext, ()) for ext in builtin(goal.args, goal)]
-        self.check_defined(goal)
-        if self._is_deterministic(goal):
-            solved = self._solve_deterministic(goal, calls)
-            if solved is not None:
-                return solved
-        answers = yield (goal, calls, goal.location)
-        return _match_answers(goal, answers)
-
-    def _is_deterministic(self, goal: Term) -> bool:
-        if self._deterministic is None:
-            self._deterministic = deterministic_predicates(self.db)
-        return goal.key in self._deterministic
-
-    def _solve_deterministic(self, goal: Term, calls: Mode) -> list[Solution] | None:
-        """A deterministic call's solutions by SLD resolution (one per proof for
-        findall/3, one per answer otherwise), or None where it needs a table."""
-        try:
-            instances = self._solver.solutions(goal)
-        except Fallback:
-            self._deterministic.discard(goal.key)  # it recurses: table it from now on
-            return None
-        if calls is Mode.CALL:
-            instances = list({variant_key(i): i for i in instances}.values())
-        return _match_answers(goal, [(instance, 0) for instance in instances])
-
-    def _solve_control(self, goal: Term, signature, calls: Mode):
-        name = signature[0]
-        if name == "true":
-            return [({}, ())]
-        if name in ("fail", "false"):
-            return []
-        if name == ",":
-            return (yield from self._solve_conj(conjuncts(goal), {}, calls))
-        if name == ";":
-            return (yield from self._disjunction_solutions(goal, calls))
-        if name == "->":
-            return (yield from self._if_then_else(*goal.args, Term("fail"), goal.location,
-                                                  calls))
-        if name in ("\\+", "not"):
-            return (yield from self._negation(goal.args[0], goal.location))
-        if name == "forall":
-            cond, action = goal.args
-            check = Term(",", (cond, Term("\\+", (action,), location=goal.location)))
-            return (yield from self._negation(check, goal.location))
-        return (yield from self._findall(*goal.args, location=goal.location))
-
-    def _disjunction_solutions(self, goal: Term, calls: Mode):
-        """The solutions of each branch of ``a ; b ; ...`` in turn (a loop, not
-        recursion: a body may have thousands of branches)."""
-        results = []
-        while True:
-            left, right = goal.args
-            if type(left) is Term and left.functor == "->" and left.arity == 2:
-                return results + (yield from self._if_then_else(*left.args, right,
-                                                                goal.location, calls))
-            results += yield from self._solve_goal(left, calls)
-            if not (type(right) is Term and right.functor == ";" and right.arity == 2):
-                return results + (yield from self._solve_goal(right, calls))
-            goal = right
-
-    def _sub_answers(self, goal: Term_, location: Location | None, mode: Mode):
-        """The answers of a goal evaluated as a table of its own (for \\+ and findall)."""
-        goal = callable_goal(goal, location)
-        if goal.location is None:
-            goal = Term(goal.functor, goal.args, goal.quoted, location)
-        self.check_defined(goal)
-        return (yield (goal, mode, location))
-
-    def _negation(self, goal: Term_, location: Location | None):
-        answers = yield from self._sub_answers(goal, location, Mode.NEGATION)
-        if not answers:
-            return [({}, ())]
-        lits = [lit for _, lit in answers]
-        if 0 in lits:
-            return []
-        return [({}, (-self._disjunction(lits),))]
-
-    def _disjunction(self, lits: list[int]) -> int:
-        """A node true when any of the literals is (the literal itself if only one)."""
-        unique = sorted(set(lits))
-        if len(unique) == 1:
-            return unique[0]
-        node = self.program.atom_node(("$or", tuple(unique)))
-        for lit in unique:
-            self.program.add_body(node, (lit,))
-        return node
-
-    def _if_then_else(self, cond: Term_, then: Term_, otherwise: Term_, location,
-                      calls: Mode):
-        """Prolog's commit on a deterministic condition; ``(C, T) ; (\\+ C, E)`` otherwise."""
-        solutions = yield from self._solve_goal(cond)
-        if not solutions:
-            return (yield from self._solve_goal(otherwise, calls))
-        if not solutions[0][1]:
-            return (yield from self._solve_conj([then], solutions[0][0], calls))
-        results = []
-        for bindings, lits in solutions:
-            for b, more in (yield from self._solve_conj([then], bindings, calls)):
-                results.append((b, lits + more))
-        for b, lits in (yield from self._negation(cond, location)):
-            for b2, more in (yield from self._solve_conj([otherwise], b, calls)):
-                results.append((b2, lits + more))
-        return results
-
-    def _findall(self, template: Term_, goal: Term_, result: Term_, location):
-        """A list per possible world: the template of every answer true in it."""
-        _, tail = list_items(result)
-        if type(tail) is not Var and tail != NIL:
-            raise CallModeError(f"findall/3 needs a variable or a list as its result, "
-                                f"not {result}", location)
-        answers = yield from self._sub_answers(goal, location, Mode.AGGREGATE)
-        items = []
-        simplest = self.program.simplest_literal  # the goal's table is complete
-        for term, lit in answers:
-            b: Bindings = {}
-            unify(goal, rename(term, {}), b)
-            items.append((substitute(template, b), simplest(lit) if lit else 0))
-        # Answers with the same literal stand or fall together: one bit each.
-        uncertain = list(dict.fromkeys(lit for _, lit in items if lit))
-        if len(uncertain) > self.limits.max_findall_choices:
-            raise GroundingLimitError(
-                f"findall/3 over {len(uncertain)} probabilistic answers would need "
-                f"2^{len(uncertain)} result lists (limit {self.limits.max_findall_choices})",
-                location)
-        solutions = []
-        for mask in range(2 ** len(uncertain)):
-            chosen = {lit for bit, lit in enumerate(uncertain) if mask >> bit & 1}
-            elements = [t for t, lit in items if not lit or lit in chosen]
-            lits = tuple(lit if lit in chosen else -lit for lit in uncertain)
-            b = {}
-            if unify(result, make_list(elements), b):
-                solutions.append((b, lits))
-        return solutions
+def _reset(table: Table) -> None:
+    table.status = Status.NEW
+    table.answers.clear()
+    table.final = None
+    if table.proofs is not None:
+        table.proofs.clear()
 
 
-def _match_answers(goal: Term, answers: Answers) -> list[Solution]:
-    results = []
-    for term, lit in answers:
-        if not is_ground(term):
-            term = rename(term, {})
-        ext: Bindings = {}
-        if unify(goal, term, ext):
-            results.append((ext, (lit,) if lit else ()))
-    return results
-
-
-__all__ = ["Grounder"]
+__all__ = ["Grounder", "Subquery"]

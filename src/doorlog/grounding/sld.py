@@ -45,7 +45,7 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 from doorlog.errors import CallModeError
-from doorlog.grounding.builtins import builtin_for, callable_goal
+from doorlog.grounding.builtins import CONTROL, builtin_for, callable_goal
 from doorlog.grounding.clausedb import ClauseDB
 from doorlog.grounding.tables import GroundingLimits
 from doorlog.grounding.unify import Bindings, rename, substitute, unify, variant_key
@@ -171,12 +171,14 @@ class Solver:
         if arity == 2 and name == "forall":
             check = Term(",", (goal.args[0], Term("\\+", (goal.args[1],))))
             return (Term("\\+", (check,)), frame, cont)
-        if arity == 3 and name == "findall":
+        if arity == 3 and name in ("findall", "all", "all_or_none"):
             return self._findall(goal, cont, choices, store)
-        builtin = builtin_for(goal, self.db.externs)
+        builtin = builtin_for(goal, self.db)
         if builtin is not None:
             options = ((bindings, cont) for bindings in builtin(goal.args, goal))
             return self._choose(options, choices, store)
+        if (name, arity) in CONTROL:  # try_call/N, subquery/N: the tabled engine's
+            raise Fallback(f"{name}/{arity} is run by the tabled engine")
         return self._call(goal, frame, cont, choices, store)
 
     def _backtrack(self, choices: list[_Choice], store: _Store):
@@ -210,8 +212,15 @@ class Solver:
         if type(tail) is not Var and tail != NIL:
             raise CallModeError(f"findall/3 needs a variable or a list as its result, "
                                 f"not {result}", goal.location)
-        items: list[Term_] = []
-        self._run(inner, store, lambda: items.append(substitute(template, store)))
+        found: list[tuple[Term_, Term_]] = []
+        self._run(inner, store,
+                  lambda: found.append((substitute(template, store), substitute(inner, store))))
+        if goal.functor == "findall":
+            items = [item for item, _ in found]
+        else:  # all/3, all_or_none/3: each answer of the goal once, as its table has them
+            items = list({variant_key(answer): item for item, answer in found}.values())
+            if not items and goal.functor == "all":
+                return self._backtrack(choices, store)
         bindings: Bindings = {}
         if not unify(result, make_list(items), bindings, lenient_quotes=True):
             return self._backtrack(choices, store)

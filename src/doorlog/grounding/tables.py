@@ -55,6 +55,8 @@ class Table:
     proofs: list[tuple[Term_, int]] | None = None
     """For a findall/3 goal: one (answer, literal) per proof, in SLD order, so an
     answer with two proofs is there twice (as Prolog's findall/3 collects it)."""
+    run: int = 0
+    """The trampoline run that evaluates it (nested runs: try_call/N)."""
     scope: Term_ | None = None
     """For a call whose answers are its own (see ``doorlog.grounding.analysis``),
     its variant key, which keys its answers' nodes; None when they are shared."""
@@ -69,10 +71,14 @@ class Mode(enum.Enum):
     """The proofs of a findall/3 goal."""
     PROOFS = "proofs"
     """The proofs of a call within the proofs of a findall/3 goal."""
+    ALL = "all/3"
+    """The answers of an all/3 or all_or_none/3 goal."""
 
 
 PROOF_MODES = (Mode.AGGREGATE, Mode.PROOFS)
 """The modes served by a table of proofs rather than of answers."""
+COMPLETE_MODES = (Mode.NEGATION, Mode.AGGREGATE, Mode.ALL)
+"""The modes that need their table complete: it must not depend on the caller."""
 
 
 @dataclass(eq=False)

@@ -37,6 +37,8 @@ ARGS = 2
 LIST = 3
 CURLY = 4
 
+AGGREGATE = "$aggregate"
+"""The functor the reader gives ProbLog's aggregate terms (``avg<X>``)."""
 ARGUMENT_PRIORITY = 999
 """The highest priority of an argument or list element without brackets."""
 
@@ -206,7 +208,10 @@ class _ReadState:
             return
         name = token.value
         following = self.tokens[self.k + 1]
-        if name == "-" and following.kind == NUM:
+        aggregate = self.aggregate_length(token)
+        if aggregate:
+            self.push(self.aggregate(token), aggregate)
+        elif name == "-" and following.kind == NUM:
             self.push(Number(-following.value), 2)
         elif name in PREFIX and _starts_term(following):
             priority, arg_max = PREFIX[name]
@@ -214,6 +219,28 @@ class _ReadState:
             self.k += 1
         else:
             self.push(self.atom(token))
+
+    def aggregate_length(self, token: Token) -> int:
+        """How many tokens ``avg<X>`` or ``count<>`` (written without layout) take, or 0."""
+        if not token.value[0].isalpha():
+            return 0
+        after = self.tokens[self.k + 1:self.k + 4]
+        if after and after[0].kind == NAME and after[0].text == "<>" \
+                and after[0].start == token.end:
+            return 2
+        if len(after) == 3 and [t.text for t in (after[0], after[2])] == ["<", ">"] \
+                and after[1].kind == VAR and all(
+                    a.start == b.end for a, b in zip(after, (token, *after[:2]), strict=True)):
+            return 4
+        return 0
+
+    def aggregate(self, token: Token) -> Term:
+        """ProbLog's aggregate head argument ``avg<X>``: ``'$aggregate'(avg, X)``
+        (``count<>``: ``'$aggregate'(count, [])``), which the loader rewrites."""
+        function = self.atom(token)
+        nxt = self.tokens[self.k + 1]
+        value = Term("[]") if nxt.text == "<>" else self.variable(self.tokens[self.k + 2].value)
+        return Term(AGGREGATE, (function, value), location=self.reader.location(token))
 
     def bracket_operand(self, token: Token) -> None:
         value = token.value

@@ -18,9 +18,10 @@ standard order keep them apart.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator
 
 from doorlog.errors import CallModeError, InvalidArgumentType, Location
+from doorlog.grounding.clausedb import ClauseDB
 from doorlog.grounding.unify import Bindings, unify
 from doorlog.terms import (
     NIL,
@@ -39,7 +40,9 @@ BUILTINS: dict[tuple[str, int], Builtin] = {}
 CONTROL: dict[tuple[str, int], bool] = {
     (",", 2): False, (";", 2): False, ("true", 0): False, ("fail", 0): False,
     ("false", 0): False, ("->", 2): True, ("\\+", 1): True, ("not", 1): True,
-    ("findall", 3): True, ("forall", 2): True}
+    ("findall", 3): True, ("forall", 2): True, ("all", 3): True, ("all_or_none", 3): True,
+    ("subquery", 2): True, ("subquery", 3): True, ("subquery", 5): True,
+    **{("try_call", arity): True for arity in range(1, 9)}}
 """The control and meta predicates, which the engine runs itself, each with
 whether it tests instantiation: a negation, an if-then-else condition or a
 findall/3 goal with unbound variables answers otherwise than its instances."""
@@ -49,14 +52,34 @@ not only on what they unify with (``var/1``, ``==/2``, ``\\=/2``, the standard
 order): see :mod:`doorlog.grounding.analysis`."""
 
 
-def builtin_for(goal: Term, externs: Mapping[tuple[str, int], Builtin]) -> Builtin | None:
-    """The builtin a goal calls: doorlog's own (for unquoted names), else one the
-    program's Python modules define (``ClauseDB.externs``), else None."""
+DATABASE_BUILTINS: dict[tuple[str, int], Callable[[ClauseDB, Args, Term],
+                                                  Iterable[Bindings]]] = {}
+"""Builtins that read the program itself (``clause/2``): ``f(db, args, goal)``."""
+
+
+def builtin_for(goal: Term, db: ClauseDB) -> Builtin | None:
+    """The builtin a goal calls: doorlog's own (for unquoted names, those that read
+    the program bound to ``db``), else one the program's Python modules define
+    (``ClauseDB.externs``), else None."""
     if not goal.quoted:
-        found = BUILTINS.get((goal.functor, len(goal.args)))
+        signature = (goal.functor, len(goal.args))
+        found = BUILTINS.get(signature)
         if found is not None:
             return found
-    return externs.get(goal.key) if externs else None
+        reading = DATABASE_BUILTINS.get(signature)
+        if reading is not None:
+            return lambda args, goal: reading(db, args, goal)
+    return db.externs.get(goal.key) if db.externs else None
+
+
+def database_builtin(name: str, arity: int):
+    """Register the decorated ``f(db, args, goal)`` as a builtin that reads the program."""
+
+    def register(function):
+        DATABASE_BUILTINS[(name, arity)] = function
+        return function
+
+    return register
 
 
 def builtin(name: str, arity: int,
@@ -102,6 +125,7 @@ _MODES: dict[str, tuple[str, Callable[[Term_], bool]]] = {
     "l": ("list", is_list),
     "<": ("compare", lambda t: is_atom(t) and t.functor in ("<", "=", ">")),
     "g": ("ground", is_ground),
+    "c": ("callable", lambda t: type(t) is Term),
     "*": ("any", lambda t: True),
 }
 
@@ -157,6 +181,12 @@ def succeed_if(condition: bool) -> Iterator[Bindings]:
 # --- goals in call position ------------------------------------------------------
 
 
+CALLS = ("call", "call_nc", "once")
+"""Meta-calls that are the goal they call: ``call/N``; ``call_nc/N`` (ProbLog's
+call without caching: doorlog's tabling changes no answer); ``once/1``, which
+ProbLog 2.3 runs as ``call/1``, every solution, and so does doorlog."""
+
+
 def callable_goal(goal: Term_, location: Location | None) -> Term:
     """The goal to run for a term in call position (``call/N`` unwrapped)."""
     while True:
@@ -164,7 +194,8 @@ def callable_goal(goal: Term_, location: Location | None) -> Term:
             raise CallModeError("Cannot call an unbound goal", location)
         if type(goal) is not Term:
             raise InvalidArgumentType(f"Cannot call a non-callable term: {goal}", location)
-        if goal.functor != "call" or not goal.args:
+        if goal.functor not in CALLS or not goal.args or (goal.functor == "once"
+                                                          and len(goal.args) != 1):
             return goal
         goal = _add_args(goal)
 
@@ -181,8 +212,15 @@ def _add_args(goal: Term) -> Term:
 
 
 
-from doorlog.grounding.builtins import atoms, lists, numbers, terms  # noqa: E402  (registers)
+from doorlog.grounding.builtins import (  # noqa: E402  (each registers its builtins)
+    atoms,
+    database,
+    lists,
+    numbers,
+    terms,
+)
 
-__all__ = ["BUILTINS", "CONTROL", "INSTANTIATION_TESTS", "atoms", "builtin", "builtin_for",
+__all__ = ["BUILTINS", "CONTROL", "DATABASE_BUILTINS", "INSTANTIATION_TESTS", "atoms",
+           "builtin", "builtin_for", "database", "database_builtin",
            "callable_goal",
            "check_mode", "lists", "numbers", "terms", "unified"]

@@ -93,3 +93,42 @@ def sort4(args: Args, goal: Term) -> Iterator[Bindings]:
     return _sorted(args, goal, "iaL*", unique=order.functor in ("@<", "@>"),
                    descending=order.functor in ("@>", "@>="),
                    key=_argument_key(key.value, goal) if key.value else None)
+
+
+def _groups(pairs: list[tuple[Term_, Term_]]) -> dict[Term_, list[Term_]]:
+    """Values by group, groups in order of first appearance."""
+    grouped: dict[Term_, list[Term_]] = {}
+    for group, value in pairs:
+        grouped.setdefault(group, []).append(value)
+    return grouped
+
+
+def _enumerated(grouped: dict[Term_, list[Term_]], group: Term_,
+                values: Term_) -> Iterator[Bindings]:
+    for key, members in grouped.items():
+        yield from unified((group, key), (values, make_list(members)))
+
+
+@builtin("enum_groups", 3)
+def enum_groups3(args: Args, goal: Term) -> Iterator[Bindings]:
+    """``enum_groups(+Pairs, ?Group, ?Values)``: for each group of the ``G-V`` (or
+    ``(G, V)``) pairs, its values in order; the groups in order of first appearance."""
+    check_mode(args, ["L**"], goal)
+    pairs = []
+    for item in list_items(args[0])[0]:
+        if not (type(item) is Term and item.arity == 2):
+            raise argument_error(goal, f"expected G-V pairs, not {format_term(item)}",
+                                 InvalidArgumentType)
+        pairs.append(item.args)
+    return _enumerated(_groups(pairs), args[1], args[2])
+
+
+@builtin("enum_groups", 4)
+def enum_groups4(args: Args, goal: Term) -> Iterator[Bindings]:
+    """``enum_groups(+Groups, +Values, ?Group, ?GroupValues)``: the same over two lists."""
+    check_mode(args, ["LL**"], goal)
+    groups, values = list_items(args[0])[0], list_items(args[1])[0]
+    if len(groups) != len(values):
+        raise argument_error(goal, "the lists of groups and values differ in length",
+                             InvalidArgumentType)
+    return _enumerated(_groups(list(zip(groups, values, strict=True))), args[2], args[3])
