@@ -64,6 +64,29 @@ CASES = {
         LISTS + "t(L) :- try_call(undefined_thing(L)). t(ok). u(X) :- try_call(member, X, [1]). "
         "v(X) :- try_call(X is foo + 1). query(t(_)). query(u(_)). query(v(_)).",
         {"t(ok)": 1.0, "u(1)": 1.0, "v(X1)": 0.0}),
+    # cut/1: the alternative of the lowest index that holds, in each world:
+    # x when a; y when not a and b; z otherwise.
+    "library(cut)": (
+        ":- use_module(library(cut)). 0.3::a. 0.6::b. r(2, y) :- b. r(1, x) :- a. r(3, z). "
+        "q(V) :- cut(r(V)). i(I) :- cut(r(_), I). m(1, X, Y, Z) :- X =< Y, Z = Y. "
+        "m(2, X, _, X). ism(X, Y, Z) :- cut(m(X, Y, Z)). "
+        "query(q(_)). query(i(_)). query(ism(2, 3, _)). query(ism(2, 3, 2)). query(ism(6, 1, 1)).",
+        {"q(x)": 0.3, "q(y)": 0.7 * 0.6, "q(z)": 0.7 * 0.4, "i(1)": 0.3, "i(2)": 0.42,
+         "i(3)": 0.28, "ism(2,3,3)": 1.0, "ism(2,3,2)": 1.0, "ism(6,1,1)": 0.0}),
+    "scopes": (
+        "0.3::s1:a. 0.5::s2:a. s1:a(1). 0.9::s1:a(2). b :- s1:a, s2:a. "
+        "query(s1:_). query(_:a). query(b).",
+        {"s1:a": 0.3, "s1:a(1)": 1.0, "s1:a(2)": 0.9, "s2:a": 0.5, "b": 0.15}),
+    "a scoped clause and a scoped aggregate": (
+        AGGREGATE + "0.4::s1:c(3); 0.6::s1:c(6). s2:(p :- c(X), X > 4). s2:c(X) :- s1:c(X). "
+        "s3:total(sum<X>) :- member(X, [1, 2]). query(s2:p). query(s3:total(_)). "
+        ":- use_module(library(lists)).",
+        {"s2:p": 0.6, "s3:total(3)": 1.0}),
+    "library(scope): conjunctions, lists of scopes, definitions outside": (
+        ":- use_module(library(scope)). 0.3::s1:a. 0.5::s2:a. 0.4::s1:b. c. "
+        "q1 :- s1:(a, b). q2 :- [s1, s2]:a. q3 :- s1:c. q4 :- s1:length([x], 1). "
+        "query(q1). query(q2). query(q3). query(q4).",
+        {"q1": 0.12, "q2": 1 - 0.7 * 0.5, "q3": 1.0, "q4": 1.0}),
     # ProbLog runs once/1 as call/1 (every solution) and call_nc/N as call/N.
     "once/1 and call_nc/N": (
         LISTS + "o(X) :- once(member(X, [1, 2])). n(X) :- call_nc(member, X, [3]). "
@@ -96,3 +119,11 @@ def test_try_call_leaves_no_half_evaluated_table() -> None:
 def test_subquery_needs_a_goal_and_an_unbound_probability() -> None:
     with pytest.raises(CallModeError, match="subquery"):
         run("0.3::a. p :- subquery(a, 0.3). query(p).")
+
+
+def test_consult_into_a_scope(tmp_path) -> None:
+    (tmp_path / "part.pl").write_text("0.3::a.\nb :- a.\n")
+    (tmp_path / "main.pl").write_text(":- s1:consult(part).\n0.5::a.\n"
+                                      "query(s1:b). query(a). query(s1:a).\n")
+    assert Program.from_file(tmp_path / "main.pl").query() == pytest.approx(
+        {"s1:b": 0.3, "a": 0.5, "s1:a": 0.3})

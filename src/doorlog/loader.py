@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from doorlog.errors import DoorlogError, InvalidFileError, Location
+from doorlog.grounding.builtins import BUILTINS, CONTROL
 from doorlog.grounding.clausedb import ClauseDB, add_clause
 from doorlog.parser import parse_program
 from doorlog.terms import NIL, TRUE, Number, Term, Term_, format_brief, list_items
@@ -46,12 +47,70 @@ def load_clauses(db: ClauseDB, clauses: list[Term_], folder: Path | None) -> Non
     for term in clauses:
         if type(term) is not Term:
             raise DoorlogError(f"Not a clause: {term}", getattr(term, "location", None))
+        if term.functor == ":" and term.arity == 2 and _is_clause(term.args[1]):
+            term = scoped_clause(term.args[0], term.args[1])
         if term.functor == ":-" and term.arity == 1:
             _directive(db, term.args[0], folder, term.location)
         elif term.functor in NECKS and term.arity == 2:
             add_clause(db, term.args[0], term.args[1], term.location)
         else:
             add_clause(db, term, TRUE, term.location)
+
+
+def _is_clause(term: Term_) -> bool:
+    """A rule, a probabilistic fact or an annotated disjunction (not a plain atom)."""
+    return type(term) is Term and term.arity == 2 and (
+        term.functor in NECKS or term.functor == "::"
+        or (term.functor == ";" and _is_clause(term.args[0])))
+
+
+def scoped_clause(scope: Term_, clause: Term) -> Term:
+    """``scope:(Clause)`` as clauses of the scope: ``scope1:(p :- q, X > 1)`` is
+    ``scope1:p :- scope1:q, X > 1``.  Heads and the calls of the body are put in
+    the scope (through conjunctions, disjunctions, negations and if-then-elses);
+    builtins and goals already scoped stay as they are.  (ProbLog 2.3 reads this
+    form but answers 0 for it: see the README's differences.)"""
+    if clause.functor in NECKS:
+        head, body = clause.args
+        return Term(":-", (_scoped_head(scope, head), _scoped_body(scope, body)),
+                    location=clause.location)
+    return _scoped_head(scope, clause)
+
+
+def _scoped_head(scope: Term_, head: Term_) -> Term_:
+    if type(head) is Term and head.arity == 2 and head.functor in ("::", ";"):
+        left, right = head.args
+        if head.functor == "::":
+            return Term("::", (left, _scoped_head(scope, right)), location=head.location)
+        return Term(";", (_scoped_head(scope, left), _scoped_head(scope, right)),
+                    location=head.location)
+    return Term(":", (scope, head), location=getattr(head, "location", None))
+
+
+def _scoped_body(scope: Term_, body: Term_) -> Term_:
+    if type(body) is not Term:
+        return body
+    signature = (body.functor, body.arity)
+    if signature in ((",", 2), (";", 2), ("->", 2), ("\\+", 1), ("not", 1)):
+        return Term(body.functor, tuple(_scoped_body(scope, a) for a in body.args),
+                    location=body.location)
+    if signature in CONTROL or signature in BUILTINS or signature == (":", 2):
+        return body
+    return Term(":", (scope, body), location=body.location)
+
+
+def _consult_into_scope(db: ClauseDB, goal: Term, folder: Path | None, location) -> None:
+    """``:- Scope:consult(File).``: the file's clauses, each put in the scope."""
+    scope, inner = goal.args
+    if not (type(inner) is Term and inner.functor == "consult" and inner.arity == 1):
+        raise DoorlogError(f"Unsupported directive :- {format_brief(goal)} (in a scope, "
+                           f"doorlog runs consult/1)", location)
+    path = _resolve(inner.args[0], folder, location)
+    clauses = parse_program(read_source(path, location), str(path))
+    scoped = [term if type(term) is Term and term.functor == ":-" and term.arity == 1
+              else scoped_clause(scope, term) if _is_clause(term)
+              else Term(":", (scope, term), location=term.location) for term in clauses]
+    load_clauses(db, scoped, path.parent)
 
 
 def _directive(db: ClauseDB, goal: Term_, folder: Path | None, location) -> None:
@@ -102,7 +161,7 @@ DIRECTIVES = {
     ("use_module", 1): lambda db, goal, folder, where: _use_module(db, goal.args[0], folder,
                                                                    where),
     ("consult", 1): _consult, (".", 2): _consult, ("unknown", 1): _unknown,
-    ("dynamic", 1): _dynamic, ("discontiguous", 1): _ignored,
+    ("dynamic", 1): _dynamic, ("discontiguous", 1): _ignored, (":", 2): _consult_into_scope,
 }
 """The directives (``:- goal.``) doorlog runs as it loads a program."""
 

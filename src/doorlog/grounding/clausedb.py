@@ -195,6 +195,9 @@ def aggregated(head: Term_, body: Term_) -> tuple[Term_, Term_]:
     """ProbLog's aggregate clause ``p(G1, ..., avg<X>) :- Body`` as the rule that
     computes it: ``p(G1, ..., R) :- aggregate(avg, X, [G1, ...], Body, ([G1, ...], R))``
     (``aggregate/5`` is library(aggregate)'s); any other clause as it is."""
+    if type(head) is Term and head.functor == ":" and head.arity == 2:  # scope:p(..., avg<X>)
+        inner, rule = aggregated(head.args[1], body)
+        return Term(":", (head.args[0], inner), head.quoted, head.location), rule
     if not (type(head) is Term and head.args and type(head.args[-1]) is Term
             and head.args[-1].functor == AGGREGATE and head.args[-1].arity == 2):
         return head, body
