@@ -7,6 +7,7 @@ bit ``a`` is the value under assignment ``a`` (variable ``i`` is bit ``i`` of
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 import random
@@ -470,3 +471,65 @@ def test_node_limit_stops_a_growing_compilation():
         for x, y in zip(xs[::2], xs[1::2], strict=True):
             bdd.apply_or(bdd.apply_and(x, y), bdd.negate(x))
             bdd.conjoin(xs)
+
+
+def pairs_or(bdd: BDD, n: int) -> int:
+    """``x0 x1 | x2 x3 | ...``: pairs of adjacent variables, or-ed in one balanced tree."""
+    xs = [bdd.var(bdd.add_var()) for _ in range(n)]
+    return bdd.disjoin([bdd.apply_and(x, y) for x, y in zip(xs[::2], xs[1::2], strict=True)])
+
+
+def test_on_limit_lets_a_stopped_operation_go_on_with_nothing_rebuilt():
+    free = BDD()
+    f = pairs_or(free, 40)
+    reached: list[int] = []
+
+    def raise_by_ten(limit: int) -> int:
+        reached.append(limit)
+        return limit + 10
+
+    paused = BDD(node_limit=30, on_limit=raise_by_ten)
+    g = pairs_or(paused, 40)
+    assert len(reached) > 1 and reached == sorted(reached)   # raised again and again
+    assert paused.sat_count(g, 40) == free.sat_count(f, 40)
+    assert paused.stats()["nodes"] == free.stats()["nodes"]   # every rerun reused its nodes
+    assert paused.node_limit == reached[-1] + 10
+
+
+def test_on_limit_stops_by_raising_or_by_not_raising_the_limit():
+    from doorlog.kc.bdd import NodeLimitExceeded
+
+    class Stop(Exception):
+        pass
+
+    def stop(limit: int) -> int:
+        raise Stop(limit)
+
+    with pytest.raises(Stop):
+        pairs_or(BDD(node_limit=30, on_limit=stop), 40)
+    with pytest.raises(NodeLimitExceeded):
+        pairs_or(BDD(node_limit=30, on_limit=lambda limit: limit), 40)
+    assert pairs_or(BDD(node_limit=30, on_limit=lambda limit: None), 40) > 1   # no limit
+
+
+def test_the_node_limit_counts_the_computed_table_of_one_big_operation():
+    """Nodes alone would let one operation solve millions of subproblems into few nodes."""
+    from doorlog.kc.bdd import NodeLimitExceeded
+
+    def disjoint_parities(bdd: BDD) -> tuple[int, int]:
+        """``parity & x15`` and ``parity & -x15``: AND finds them disjoint only at x15."""
+        xs = [bdd.var(bdd.add_var()) for _ in range(16)]
+        parity = functools.reduce(bdd.apply_xor, xs[:15])
+        return bdd.apply_and(parity, xs[15]), bdd.apply_and(parity, bdd.negate(xs[15]))
+
+    free = BDD()
+    f, g = disjoint_parities(free)
+    made, solved = free.stats()["nodes"], free.stats()["cache_misses"]
+    assert free.apply_and(f, g) == free.false
+    assert free.stats()["nodes"] == made and free.stats()["cache_misses"] > solved + 20
+    tight = BDD()
+    f, g = disjoint_parities(tight)
+    tight.clear_cache()
+    tight.node_limit = made + 20   # room for every node, not for the subproblems
+    with pytest.raises(NodeLimitExceeded):
+        tight.apply_and(f, g)

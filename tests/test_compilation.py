@@ -163,6 +163,63 @@ def test_past_the_budget_the_other_compiler_answers_and_past_both_a_clean_error(
         Portfolio(budget=5).compile(program, nodes, {"q": (lit,)}, "ddnnf")
 
 
+B20 = """
+:- use_module(library(lists)).
+b0(1).
+b0(2).
+b0(3).
+0.25::b1(X0) :- b0(X0).
+0.2::b2; 0.3::b3.
+1::b4(X0) :- b0(X0).
+0.25::c5(2) :- b0(3), b2, \\+ b1(3), findall(T1,b4(T1),L2), L2 \\= [].
+0.5::c5(X2); 0.5::c5(3) :- b4(X1), between(0,3,X2).
+d6 :- b4(X1), findall(T2,b4(T2),L3), L3 = [].
+f7(X1,a) :- b0(X1), \\+ b3, min(max(X1,0),(X1 + X1)) =:= max(X1,2),
+    findall(T2,b4(T2),L3), length(L3,N4).
+1/3::f7(X1,b) :- b1(X1), not(b2), f7(X1,b), not(d6), between(0,1,X2),
+    findall(T3,b4(T3),L4), sum_list(L4,S5).
+0.15::f7(X4,X5); 0.15::f7(2,X5) :- c5(X1), \\+ b2, between(0,2,X2), b3, Y3 is (X2 - 1),
+    between(-1,4,Y3), f7(X4,X5), member(X6,[2]), findall(T7,b1(T7),L8), length(L8,N9),
+    (\\+ b1(X4) ; \\+ b0(Y3) ; \\+ c5(Y3)).
+"""
+"""tools/fuzz/BUGS.md B20 (shrunk): the BDD of its cyclic unit's wide disjunctions
+solves millions of subproblems; the d-DNNF needs about a thousand nodes."""
+
+B18 = """
+b0(1). b0(2). b0(3).
+0.4::c3(X1); 0.6::c3(2) :- between(0,3,X1).
+0.15::c3(X1); 0.15::c3(1) :- b0(X1), b0(X4), c3(X5).
+0.6::d4(X1); 0.3::d4(1) :- c3(3), c3(X1).
+"""
+"""tools/fuzz/BUGS.md B18: the d-DNNF search analyses thousands of components, the BDD
+is small."""
+
+
+@pytest.mark.parametrize("text,atom,chosen,other,answered", [
+    (B20, "f7(3,a)", "bdd", "ddnnf", DDNNFCircuit),
+    (B18, "d4(1)", "ddnnf", "bdd", BDDCircuit),
+])
+def test_a_compiler_past_its_quick_budget_is_paused_while_the_other_tries(
+        text, atom, chosen, other, answered) -> None:
+    program, nodes, (lit,) = ground(text, atom)
+    circuit = Portfolio().compile(program, nodes, {"q": (lit,)}, chosen)
+    assert isinstance(circuit, answered)
+    alone = Portfolio(budget=None).compile(program, nodes, {"q": (lit,)}, other)
+    assert circuit.wmc("q") == pytest.approx(alone.wmc("q"), abs=1e-12)
+
+
+def test_past_the_quick_tries_the_chosen_compiler_goes_on_where_it_was(monkeypatch) -> None:
+    program, nodes, (lit,) = ground(CYCLE, "p(0,2)")
+    monkeypatch.setattr(BDDCircuit, "quick_budget", 5)
+    monkeypatch.setattr(DDNNFCircuit, "quick_budget", 1)
+    circuit = Portfolio().compile(program, nodes, {"q": (lit,)}, "bdd")
+    assert isinstance(circuit, BDDCircuit)
+    assert circuit.bdd.node_limit == Portfolio().budget   # paused at 5, then let go on
+    assert circuit.wmc("q") == pytest.approx(1 - 0.5 * (1 - 0.6 * 0.6), abs=1e-12)
+    alone = Portfolio(budget=None).compile(program, nodes, {"q": (lit,)}, "bdd")
+    assert circuit.bdd.stats()["nodes"] == alone.bdd.stats()["nodes"]   # nothing rebuilt
+
+
 def test_the_command_line_names_the_budget_it_ran_out_of(tmp_path, capsys) -> None:
     from doorlog.cli import main
 

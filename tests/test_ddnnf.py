@@ -383,6 +383,29 @@ def test_node_limit_and_negative_cycle() -> None:
         compile(formula, "ddnnf")
 
 
+def test_on_limit_lets_the_search_go_on() -> None:
+    reached: list[int] = []
+
+    def raise_by_fifty(limit: int) -> int:
+        reached.append(limit)
+        return limit + 50
+
+    circuit = compile(parity_chain(200), "ddnnf", node_limit=20, on_limit=raise_by_fifty)
+    assert len(reached) > 2 and reached == sorted(reached)
+    assert circuit.wmc("top") == pytest.approx(parity_probability(200), abs=1e-12)
+    with pytest.raises(NodeLimitExceeded):
+        compile(parity_chain(200), "ddnnf", node_limit=20, on_limit=lambda limit: limit)
+
+
+def test_the_node_limit_counts_the_search_work_too() -> None:
+    """Peeling a chain from one end analyses the rest at every step: far more clauses
+    than nodes, and a limit on nodes alone would not bound that time."""
+    peeled = DDNNFCircuit(parity_chain(300), span_min=10 ** 9)
+    nodes = len(peeled.nnf)
+    with pytest.raises(NodeLimitExceeded):
+        DDNNFCircuit(parity_chain(300), node_limit=nodes + 1, span_min=10 ** 9)
+
+
 # ----------------------------------------------------------------------------- programs
 
 PROGRAMS = [

@@ -20,11 +20,22 @@ as for the d-DNNF compiler, which picks its own branching) get only the last
 plain attempt.
 
 The last attempt is bounded only by the portfolio's ``budget``
-(:data:`NODE_BUDGET` nodes, about 1.5 GB of BDD).  Past it, the other compiler
-gets the same budget (a BDD that blows up under every order can be a small
-d-DNNF, and the other way round), and past both the compilation stops with
-:class:`~doorlog.errors.CompileLimitError`, which names the budget and how to
-raise it: a blow-up ends in an answer or in a clean error, never in swapping.
+(:data:`NODE_BUDGET` nodes).  A BDD that blows up under every order can be a
+small d-DNNF, and the other way round, so the compilers take turns:
+
+1. the chosen compiler builds up to its ``quick_budget`` (what it builds in
+   about a second);
+2. there it is paused, and each other compiler gets its own quick budget; the
+   first that finishes is the answer;
+3. otherwise the chosen compiler goes on where it was paused (nothing is
+   rebuilt) up to ``budget``; past it, the others get ``budget`` too;
+4. past all of them the compilation stops with
+   :class:`~doorlog.errors.CompileLimitError`, which names the budget and how
+   to raise it.
+
+So a formula that one compiler finds easy costs at most a quick try of the
+other more than it would alone, and a blow-up ends in an answer or in a clean
+error, never in swapping.
 """
 
 from __future__ import annotations
@@ -56,6 +67,14 @@ PREFERRED_BUDGET = 300_000
 NODE_BUDGET = 4_000_000
 """Nodes each compiler's last attempt may build: ten times the biggest circuit of
 the benchmark families, a few GB below the machine's memory."""
+
+
+class _Answered(Exception):
+    """Unwinds a paused compilation: another compiler's quick try finished first."""
+
+    def __init__(self, circuit: Circuit):
+        super().__init__()
+        self.circuit = circuit
 
 PLAIN: tuple[Attempt, ...] = (Attempt("deepest"),)
 """The attempts for a circuit evaluated once."""
@@ -94,13 +113,18 @@ class Portfolio(NamedTuple):
         preferred = (Attempt(prefer, self.preferred_budget),) if prefer else ()
         return preferred + (self.probes if observed else self.plain)
 
+    def _within(self, nodes: int) -> int | None:
+        """``nodes``, or ``budget`` if that is smaller."""
+        return nodes if self.budget is None else min(nodes, self.budget)
+
     def compile(self, program: GroundProgram, nodes: list[int], roots: dict[str, Body],
                 knowledge: str, observed: Sequence[int] = (),
                 prefer: str | None = None, kept: Sequence[int] = ()) -> Circuit:
         """Compile the formula of ``nodes``, trying the attempts until one fits its budget.
 
-        The circuit's ``order`` says which order it was built in; past
-        ``budget``, the other compiler's circuit comes back instead.
+        The circuit's ``order`` says which order it was built in, its class
+        which compiler built it (another than ``knowledge`` when that one found
+        the formula hard: see the module docstring).
         """
         def formula(order: str) -> Formula:
             return formula_for(program, nodes, roots, order, observed, kept)
@@ -112,20 +136,36 @@ class Portfolio(NamedTuple):
                 return circuit(formula(attempt.order), attempt.node_limit)
             except NodeLimitExceeded:
                 continue
-        tried = [knowledge]
-        try:
-            return circuit(formula(last.order), self.budget)
-        except NodeLimitExceeded:
-            pass
-        for other in compilers():  # imported only now: d-DNNF's CNF needs numpy
-            if other not in tried:
-                tried.append(other)
-                final = compiler(other)
-                order = self.attempts(final, bool(observed))[-1].order
+        others = [name for name in compilers() if name != knowledge]
+
+        def other_circuit(name: str, quick: bool) -> Circuit:
+            other = compiler(name)   # imported only now: d-DNNF's CNF needs numpy
+            budget = self._within(other.quick_budget) if quick else self.budget
+            return other(formula(self.attempts(other, bool(observed))[-1].order), budget)
+
+        def quick_tries(_reached: int) -> int | None:
+            for name in others:
                 try:
-                    return final(formula(order), self.budget)
+                    found = other_circuit(name, quick=True)
                 except NodeLimitExceeded:
                     continue
+                raise _Answered(found)
+            return self.budget
+
+        quick = self._within(circuit.quick_budget)
+        try:
+            return circuit(formula(last.order), quick,
+                           quick_tries if quick != self.budget else None)
+        except _Answered as answered:
+            return answered.circuit
+        except NodeLimitExceeded:
+            pass
+        for name in others:
+            try:
+                return other_circuit(name, quick=False)
+            except NodeLimitExceeded:
+                continue
+        tried = [knowledge, *others]
         raise CompileLimitError(
             f"Compiling {len(nodes):,} ground nodes built more than {self.budget:,} circuit "
             f"nodes with {' and with '.join(tried)}; raise the budget with "

@@ -28,7 +28,7 @@ from doorlog.kc.bdd import BDD
 from doorlog.kc.bdd import NodeLimitExceeded as BDDNodeLimitExceeded
 from doorlog.kc.bdd.evaluate import Evaluation, best_paths, max_path, sample_paths
 from doorlog.kc.bdd.segments import tiling, tree_size
-from doorlog.kc.circuit import Circuit, CircuitSize, NodeLimitExceeded, Weights
+from doorlog.kc.circuit import Circuit, CircuitSize, NodeLimitExceeded, OnLimit, Weights
 from doorlog.kc.fixpoint import least_solution
 from doorlog.kc.formula import Body, Formula
 from doorlog.kc.nnf import NNF, unknown_root
@@ -41,10 +41,12 @@ class BDDCircuit(Circuit):
     """One shared BDD manager; a BDD per root conjoined with the constraints."""
 
     order_sensitive = True
+    quick_budget = 200_000   # a second or two of BDD operations
 
-    def __init__(self, formula: Formula, node_limit: int | None = None):
-        super().__init__(formula, node_limit)
-        self.bdd = BDD(node_limit=node_limit)
+    def __init__(self, formula: Formula, node_limit: int | None = None,
+                 on_limit: OnLimit | None = None):
+        super().__init__(formula, node_limit, on_limit)
+        self.bdd = BDD(node_limit=node_limit, on_limit=on_limit)
         units = compilation_units(formula.definitions)
         self._declare_variables(units)
         self._needed = analysis.used_outside(formula, units)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import importlib
 from abc import ABC, abstractmethod
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from functools import cached_property
 from random import Random
 from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple, TypeVar
@@ -30,6 +30,11 @@ if TYPE_CHECKING:  # numpy is imported on first batched use: see ``Circuit.flat`
 Weights = Sequence[tuple[float, float]]
 T = TypeVar("T")
 
+OnLimit = Callable[[int], "int | None"]
+"""Called with its node limit when a compilation reaches it: returns a higher
+limit (None: none) and the compilation goes on where it was, or raises (for
+example to stop it because something else answered first)."""
+
 
 class CircuitSize(NamedTuple):
     """Nodes and edges of a circuit (shared parts counted once)."""
@@ -45,8 +50,9 @@ class NodeLimitExceeded(Exception):
 class Circuit(ABC):
     """A compiled formula: weighted model counts of its named roots.
 
-    A subclass compiles in ``__init__(formula, node_limit)`` and raises
-    :class:`NodeLimitExceeded` once it holds more than ``node_limit`` nodes.
+    A subclass compiles in ``__init__(formula, node_limit, on_limit)`` and,
+    once it holds more than ``node_limit`` nodes, asks ``on_limit`` for a
+    higher limit, or raises :class:`NodeLimitExceeded` without one.
     """
 
     order_sensitive: ClassVar[bool] = False
@@ -54,7 +60,14 @@ class Circuit(ABC):
     enough that trying several orders under node budgets pays (see
     :mod:`doorlog.compilation.portfolio`)."""
 
-    def __init__(self, formula: Formula, node_limit: int | None = None):
+    quick_budget: ClassVar[int] = 5_000
+    """How far (in its node limit's units) a compilation goes before another
+    compiler gets a quick try (see :mod:`doorlog.compilation.portfolio`):
+    about half a second's work of the d-DNNF search, and above what the
+    formulas it finds easy take."""
+
+    def __init__(self, formula: Formula, node_limit: int | None = None,
+                 on_limit: OnLimit | None = None):
         self.formula = formula
 
     @property
@@ -191,10 +204,11 @@ def compiler(knowledge: str) -> type[Circuit]:
 
 
 def compile(formula: Formula, knowledge: str = "bdd",  # noqa: A001
-            node_limit: int | None = None) -> Circuit:
+            node_limit: int | None = None, on_limit: OnLimit | None = None) -> Circuit:
     """Compile ``formula`` with the named compiler (``bdd`` or ``ddnnf``).
 
     With ``node_limit`` a compilation that grows past that many nodes raises
-    :class:`NodeLimitExceeded`, so that the caller can retry another way.
+    :class:`NodeLimitExceeded` (so that the caller can retry another way),
+    unless ``on_limit`` lets it go on.
     """
-    return compiler(knowledge)(formula, node_limit)
+    return compiler(knowledge)(formula, node_limit, on_limit)

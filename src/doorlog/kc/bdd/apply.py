@@ -41,6 +41,18 @@ def _over(limit: int) -> NodeLimitExceeded:
     return NodeLimitExceeded(f"more than {limit} BDD nodes")
 
 
+def _room(var: list[int], cache: dict[Any, int], limit: int) -> int:
+    """The subproblems an operation may solve within ``limit``.
+
+    Each solved subproblem adds a computed-table entry and at most one node,
+    so counting the entries with the nodes bounds both the memory an
+    operation holds and its time, which nodes alone do not: one AND over a
+    big cyclic system solved millions of subproblems into a few hundred
+    thousand nodes.
+    """
+    return limit - len(var) - len(cache)
+
+
 def make_node(var: list[int], lo: list[int], hi: list[int],
               unique: dict[tuple[int, int, int], int], v: int, low: int, high: int,
               limit: int = NO_LIMIT) -> int:
@@ -77,9 +89,11 @@ def and_loop(
 ) -> tuple[int, int, int]:
     """``(f AND g, cache hits, cache misses)`` for non-trivial ``2 <= f < g``.
 
-    Raises ``NodeLimitExceeded`` as soon as the table holds ``limit`` nodes.
+    Raises ``NodeLimitExceeded`` before the nodes and the computed table hold
+    ``limit`` entries together (see :func:`_room`).
     """
     hits = misses = 0
+    room = _room(var, cache, limit)
     stack: list[tuple[int, Any]] = [(f_in, g_in)]
     push, pop = stack.append, stack.pop
     results: list[int] = []
@@ -102,6 +116,8 @@ def and_loop(
                 emit(r)
                 continue
             misses += 1
+            if misses > room:
+                raise _over(limit)
             i = f >> 1
             j = g >> 1
             v = var[i]
@@ -170,10 +186,8 @@ def and_loop(
                 high ^= 1
             nk = (v, low, high)
             r = unique.get(nk)
-            if r is None:
+            if r is None:   # within ``limit``: each miss makes at most one node
                 r = len(var)
-                if r >= limit:
-                    raise _over(limit)
                 var.append(v)
                 lo.append(low)
                 hi.append(high)
@@ -203,6 +217,7 @@ def ite_loop(
     subproblem, no look-ahead.
     """
     hits = misses = 0
+    room = _room(var, cache, limit)
     stack: list[tuple[int, Any, int]] = [(f_in, g_in, h_in)]
     push, pop = stack.append, stack.pop
     results: list[int] = []
@@ -246,6 +261,8 @@ def ite_loop(
             emit(hit ^ neg)
             continue
         misses += 1
+        if misses > room:
+            raise _over(limit)
         i, j, k = f >> 1, g >> 1, h >> 1
         v = min(var[i], var[j], var[k])
         f0, f1 = (lo[i], hi[i]) if var[i] == v else (f, f)

@@ -21,6 +21,13 @@ ITE have computed tables, each cleared when it grows past ``cache_limit`` entrie
 or on :meth:`BDD.clear_cache`.  Nodes carry no reference counts; free the dead
 ones explicitly with :meth:`BDD.collect`, which compacts the table.
 
+``node_limit`` bounds the nodes plus the entries of an operation's computed
+table (one huge operation can fill that table over few nodes).  Reaching it
+stops the operation with :class:`~.apply.NodeLimitExceeded`, unless
+``on_limit`` raises the limit: then the operation runs again and finds its
+finished subproblems in the computed and unique tables, so a caller can pause
+a big compilation, try something else, and go on with little lost.
+
 >>> bdd = BDD()
 >>> x, y = bdd.var(bdd.add_var("x")), bdd.var(bdd.add_var("y"))
 >>> f = bdd.apply_or(x, y)
@@ -60,7 +67,8 @@ class BDD:
     """
 
     def __init__(self, cache_limit: int = DEFAULT_CACHE_LIMIT,
-                 node_limit: int | None = None) -> None:
+                 node_limit: int | None = None,
+                 on_limit: Callable[[int], int | None] | None = None) -> None:
         # Index 0 is the terminal; its "variable" is the level below all variables
         # (kept equal to the number of variables so level arithmetic works).
         self._var: list[int] = [0]
@@ -73,6 +81,9 @@ class BDD:
         self._var_nodes: list[int] = []
         self.cache_limit = cache_limit
         self.node_limit = node_limit
+        self.on_limit = on_limit
+        """Called with ``node_limit`` when the table reaches it: returns a higher
+        limit (None: no limit) to go on, or raises to stop."""
         self._hits = 0
         self._misses = 0
 
@@ -139,8 +150,8 @@ class BDD:
 
     def _mk(self, v: int, lo: int, hi: int) -> int:
         """The unique node ``v ? hi : lo`` (reduced, low edge regular), within ``node_limit``."""
-        return apply.make_node(self._var, self._lo, self._hi, self._unique, v, lo, hi,
-                                   self._limit)
+        return self._bounded(apply.make_node, self._var, self._lo, self._hi, self._unique,
+                             v, lo, hi)
 
     # ---------------------------------------------------------------- operations
 
@@ -168,19 +179,39 @@ class BDD:
         if f ^ 1 == g:
             return FALSE
         cache = self._and_cache
-        if len(cache) > self.cache_limit:
-            self.clear_cache()
-        r, hits, misses = apply.and_loop(
-            self._var, self._lo, self._hi, self._unique, cache, f, g, self._limit
+        self._make_room(cache)
+        r, hits, misses = self._bounded(
+            apply.and_loop, self._var, self._lo, self._hi, self._unique, cache, f, g
         )
         self._hits += hits
         self._misses += misses
         return r
 
-    @property
-    def _limit(self) -> int:
-        """``node_limit`` as the loops take it (checked whenever a node is made)."""
-        return apply.NO_LIMIT if self.node_limit is None else self.node_limit
+    def _make_room(self, cache: dict[Any, int]) -> None:
+        """Clear the computed tables before an operation if ``cache`` is past
+        ``cache_limit``, or if with the nodes it fills ``node_limit`` (which
+        counts both: see :func:`~.apply.and_loop`)."""
+        full = self.node_limit is not None and len(cache) + len(self._var) >= self.node_limit
+        if full or len(cache) > self.cache_limit:
+            self.clear_cache()
+
+    def _bounded(self, loop: Callable[..., T], *args: Any) -> T:
+        """``loop(*args, limit)``, run again under each higher limit ``on_limit`` gives.
+
+        A rerun is cheap and exact: the subproblems the stopped run finished
+        are in the computed tables, their nodes in the unique table.
+        """
+        while True:
+            limit = apply.NO_LIMIT if self.node_limit is None else self.node_limit
+            try:
+                return loop(*args, limit)
+            except apply.NodeLimitExceeded:
+                if self.on_limit is None:
+                    raise
+                raised = self.on_limit(limit)
+                if raised is not None and raised <= limit:
+                    raise
+                self.node_limit = raised
 
     def apply_or(self, f: int, g: int) -> int:
         """``f OR g`` as ``NOT (NOT f AND NOT g)``: shares AND's cache."""
@@ -238,10 +269,9 @@ class BDD:
         True
         """
         cache = self._ite_cache
-        if len(cache) > self.cache_limit:
-            self.clear_cache()
-        r, hits, misses = apply.ite_loop(
-            self._var, self._lo, self._hi, self._unique, cache, f, g, h, self._limit
+        self._make_room(cache)
+        r, hits, misses = self._bounded(
+            apply.ite_loop, self._var, self._lo, self._hi, self._unique, cache, f, g, h
         )
         self._hits += hits
         self._misses += misses
@@ -293,8 +323,8 @@ class BDD:
         >>> bdd.compose(bdd.apply_and(a, c), 2, b) == bdd.apply_and(a, b)
         True
         """
-        return apply.compose_loop(self._var, self._lo, self._hi, self._unique,
-                                      f, level, g, self.ite, self._limit)
+        return self._bounded(apply.compose_loop, self._var, self._lo, self._hi,
+                             self._unique, f, level, g, self.ite)
 
     # ---------------------------------------------------------------- traversals
 

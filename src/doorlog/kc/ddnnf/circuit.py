@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from doorlog.kc.circuit import Circuit, CircuitSize, Weights
+from doorlog.kc.circuit import Circuit, CircuitSize, OnLimit, Weights
 from doorlog.kc.ddnnf.cnf import DEFAULT_UNFOLD, UnfoldBudget, encode
 from doorlog.kc.ddnnf.dpll import SPAN_MIN, DPLLCompiler
 from doorlog.kc.formula import Formula
@@ -30,12 +30,13 @@ class DDNNFCircuit(Circuit):
     (:mod:`.dpll`); the defaults suit every benchmark family.
     """
 
-    def __init__(self, formula: Formula, node_limit: int | None = None, *,
+    def __init__(self, formula: Formula, node_limit: int | None = None,
+                 on_limit: OnLimit | None = None, *,
                  unfold: UnfoldBudget = DEFAULT_UNFOLD, span_min: int = SPAN_MIN):
-        super().__init__(formula, node_limit)
+        super().__init__(formula, node_limit, on_limit)
         self.cnf = encode(formula, unfold)
         self.nnf = NNF()
-        compiler = DPLLCompiler(self.cnf, self.nnf, node_limit, span_min)
+        compiler = DPLLCompiler(self.cnf, self.nnf, node_limit, on_limit, span_min)
         self.nodes = {name: compiler.compile(lits) for name, lits in self.cnf.roots.items()}
 
     def wmc(self, root: str, weights: Weights | None = None) -> float:

@@ -46,6 +46,11 @@ need clause learning.
 
 The search runs on an explicit stack of generators (one per component under
 construction), so depth is bounded by memory, not by Python's recursion limit.
+
+A node limit bounds the search's size: its NNF nodes plus its work, counted
+as one node per ``CLAUSES_PER_NODE`` clauses analysed (the component analysis
+is most of the search's time, and over a CNF of many clauses a node can cost
+thousands of them, so nodes alone bound neither time nor memory).
 """
 
 from __future__ import annotations
@@ -54,7 +59,7 @@ from array import array
 from collections.abc import Generator, Iterable
 from typing import Any
 
-from doorlog.kc.circuit import NodeLimitExceeded
+from doorlog.kc.circuit import NodeLimitExceeded, OnLimit
 from doorlog.kc.ddnnf.cnf import CNF
 from doorlog.kc.nnf import NNF
 
@@ -65,6 +70,9 @@ Search = Generator[Component, int, int]
 
 JW_SHIFT = 24
 """A clause of ``k`` residual literals adds ``2 ** (JW_SHIFT - k)`` (0 past the shift)."""
+CLAUSES_PER_NODE = 32
+"""Clauses analysed that count as one node against a node limit: what the
+analysis looks at for a node of the benchmark families' circuits."""
 SPAN_MIN = 16
 """Components whose positions span this much are cut in the middle (see above);
 the default of :class:`DPLLCompiler`'s ``span_min``."""
@@ -74,10 +82,11 @@ class DPLLCompiler:
     """Compiles roots of one CNF into one shared NNF, with one component cache."""
 
     def __init__(self, cnf: CNF, nnf: NNF, node_limit: int | None = None,
-                 span_min: int = SPAN_MIN):
+                 on_limit: OnLimit | None = None, span_min: int = SPAN_MIN):
         self.cnf = cnf
         self.nnf = nnf
         self.node_limit = node_limit
+        self.on_limit = on_limit
         self.span_min = span_min
         lit_count = 2 * cnf.var_count
         self.truth = [False] * lit_count
@@ -104,6 +113,8 @@ class DPLLCompiler:
         self.free_of: list[list[int]] = [[] for _ in cnf.clauses]
         """Per clause, its unassigned variables as of the latest analysis that saw it."""
         self.var_mark = [0] * cnf.var_count
+        self.analysed = 0
+        """Clauses the component analyses have looked at (see ``CLAUSES_PER_NODE``)."""
 
     def compile(self, assumptions: list[int] | None) -> int:
         """The NNF node of the CNF under ``assumptions`` (None: false)."""
@@ -190,9 +201,21 @@ class DPLLCompiler:
         low = yield from self._branch([2 * var + 1], clauses, variables)
         node = self.nnf.disjoin([high, low])
         self.cache[key] = node
-        if self.node_limit is not None and len(self.nnf) > self.node_limit:
-            raise NodeLimitExceeded(f"d-DNNF grew past {self.node_limit} nodes")
+        if self.node_limit is not None and self._size() > self.node_limit:
+            self._raise_limit(self.node_limit)
         return node
+
+    def _size(self) -> int:
+        """What a node limit bounds: the nodes, and the work as nodes."""
+        return len(self.nnf) + self.analysed // CLAUSES_PER_NODE
+
+    def _raise_limit(self, limit: int) -> None:
+        """The search grew past ``limit``: go on under the higher limit ``on_limit`` gives
+        (asked again at the next component if the search is still past it)."""
+        raised = limit if self.on_limit is None else self.on_limit(limit)
+        if raised is not None and raised <= limit:
+            raise NodeLimitExceeded(f"d-DNNF grew past {limit} nodes")
+        self.node_limit = raised
 
     def _branch(self, lits: list[int], clauses: list[int], variables: Iterable[int]) -> Search:
         """Generator: assume ``lits``, propagate, conjoin the sub-components' nodes.
@@ -281,6 +304,7 @@ class DPLLCompiler:
         (taken into a component), so no per-analysis dict or set is built.
         """
         truth, all_clauses, free_of = self.truth, self.clauses, self.free_of
+        self.analysed += len(clauses)
         self.stamp += 1
         stamp = self.stamp
         mark = self.clause_mark
