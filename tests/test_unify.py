@@ -5,7 +5,13 @@ from __future__ import annotations
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from doorlog.grounding.unify import rename, substitute, unify, variant_key
+from doorlog.grounding.unify import (
+    rename,
+    renamed_instance,
+    substitute,
+    unify,
+    variant_key,
+)
 from doorlog.terms import NIL, Number, Term, Var, is_ground, make_list, variables
 
 X, Y, Z = Var("X"), Var("Y"), Var("Z")
@@ -84,6 +90,29 @@ def test_a_unifier_makes_both_terms_equal(a, b):
 @given(terms)
 def test_variables_and_groundness_agree(t):
     assert is_ground(t) == (not variables(t))
+
+
+@settings(max_examples=300, deadline=None)
+@given(terms, terms, terms)
+def test_a_renamed_instance_is_the_instance_of_the_renaming(goal, head, other):
+    """One pass for a body goal: the mapping holds the clause's variables bound by its
+    head (``head``'s variables unified with ``other``), fresh ones made on the way."""
+    bindings, mapping = {}, {v: Var(v.name) for v in variables(head)}
+    if not unify(rename(head, mapping), other, bindings):
+        return
+    lazy = dict(mapping)
+    result = renamed_instance(goal, lazy, bindings)
+    assert lazy.keys() == mapping.keys() | variables(goal)
+    assert result == substitute(rename(goal, dict(lazy)), bindings)   # the same fresh ones
+    assert all(v not in variables(result) for v in variables(goal) - mapping.keys())
+    assert renamed_instance(goal, lazy, bindings) == result   # a later goal reuses them
+
+
+def test_a_deep_renamed_instance_needs_no_recursion():
+    items = make_list([X] * 20000, Y)
+    mapping = {X: Number(1)}
+    result = renamed_instance(items, mapping, {})
+    assert result == make_list([Number(1)] * 20000, mapping[Y]) and mapping[Y] is not Y
 
 
 def test_occurs_check_rejects_infinite_terms():

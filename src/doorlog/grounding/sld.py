@@ -52,6 +52,7 @@ from doorlog.grounding.tables import GroundingLimits
 from doorlog.grounding.unify import (
     Bindings,
     rename,
+    renamed_instance,
     substitute,
     unify,
     unify_renamed,
@@ -95,7 +96,9 @@ class _Cut:
 _Frame = tuple | None
 """The call a goal belongs to: ``(variant key, depth, parent frame)``; None at the top."""
 _Cont = tuple | None
-"""A continuation: ``(goal, frame, rest)``, the goals still to prove, or None."""
+"""A continuation: ``(goal, frame, rest)``, the goals still to prove, or None.
+A clause's body goal is ``(goal, renaming)`` until it is proved (see
+``_clauses``)."""
 LOOP_CHECK_FROM = 64
 """The first depth at which a call is compared with its ancestors."""
 
@@ -159,10 +162,14 @@ class Solver:
 
     def _step(self, goal, frame: _Frame, cont: _Cont, choices: list[_Choice], store: _Store):
         """Prove the first goal of a continuation: the continuation that follows."""
-        if type(goal) is _Cut:
+        kind = type(goal)
+        if kind is _Cut:
             del choices[goal.height:]
             return self._backtrack(choices, store) if goal.fail else cont
-        goal = callable_goal(substitute(goal, store), None)
+        if kind is tuple:
+            goal = callable_goal(renamed_instance(goal[0], goal[1], store), None)
+        else:
+            goal = callable_goal(substitute(goal, store), None)
         name, arity = goal.functor, len(goal.args)
         if arity == 2 and name == ",":
             return (goal.args[0], frame, (goal.args[1], frame, cont))
@@ -269,7 +276,8 @@ class Solver:
 
     def _clauses(self, goal: Term, frame: _Frame, cont: _Cont
                  ) -> Iterator[tuple[Bindings, _Cont]]:
-        """Each matching clause, renamed: its head's bindings and its body to prove."""
+        """Each matching clause: its head's bindings, and its body to prove, each
+        goal renamed when it is proved (a failing goal spares the rest's copies)."""
         first = goal.args[0] if goal.args else None
         for clause in self.db.matching(goal):
             if first is not None and _clash(clause.head.args[0], first):
@@ -279,7 +287,7 @@ class Solver:
             if unify_renamed(clause.head, goal, mapping, bindings):
                 body = cont
                 for sub in reversed(clause.goals):
-                    body = (rename(sub, mapping), frame, body)
+                    body = ((sub, mapping), frame, body)
                 yield bindings, body
 
 

@@ -178,6 +178,54 @@ def rename(term: Term_, mapping: dict[Var, Var]) -> Term_:
         return _rebuild(term, lambda var: _fresh(var, mapping))
 
 
+def renamed_instance(term: Term_, mapping: dict[Var, Term_], bindings: Bindings) -> Term_:
+    """``substitute(rename(term, mapping), bindings)`` in one pass.
+
+    A clause's body goal is renamed only when it is proved, so one copy is
+    built instead of two (a renamed goal, then its instance).  Variables new
+    to ``mapping`` get fresh ones, recorded for the clause's later goals.
+    """
+    if type(term) is Term and term.ground:
+        return term
+    try:
+        return _renamed_instance(term, mapping, bindings, 0)
+    except _TooDeep:
+        return substitute(rename(term, mapping), bindings)
+
+
+def _renamed_instance(term: Term_, mapping: dict[Var, Term_], bindings: Bindings,
+                      depth: int) -> Term_:
+    kind = type(term)
+    if kind is Var:
+        return _renamed_variable(term, mapping, bindings, depth)
+    if kind is not Term or term.ground:
+        return term
+    if depth > SHALLOW:
+        raise _TooDeep
+    args = []
+    for arg in term.args:
+        kind = type(arg)
+        if kind is Var:
+            args.append(_renamed_variable(arg, mapping, bindings, depth + 1))
+        elif kind is Term and not arg.ground:
+            args.append(_renamed_instance(arg, mapping, bindings, depth + 1))
+        else:
+            args.append(arg)
+    return Term(term.functor, tuple(args), term.quoted, term.location)
+
+
+def _renamed_variable(var: Var, mapping: dict[Var, Term_], bindings: Bindings,
+                      depth: int) -> Term_:
+    new = mapping.get(var)
+    if new is None:
+        new = mapping[var] = Var(var.name)
+        return new
+    kind = type(new)
+    if kind is Var or (kind is Term and not new.ground):
+        return _substitute(new, bindings, depth)
+    return new
+
+
 def unify_renamed(pattern: Term_, term: Term_, mapping: dict[Var, Term_],
                   bindings: Bindings) -> bool:
     """``unify(rename(pattern, mapping), term, bindings)``, renaming only what it must.
