@@ -219,6 +219,17 @@ def test_the_ci_campaign_exercises_everything(campaign):
     assert counts["runs: cli"] >= 45 and counts["runs: cli-process"] >= 2
 
 
+def test_shards_split_one_seed_between_parallel_runs():
+    quick = Settings(n=5, seed="ci-1", budget=5.0, cli_every=0, process_every=0,
+                     shrink=False, problog=None)
+    counts = [run_programs(Settings(**{**quick.__dict__, "shard": (k, 2)}), Recorder(None))
+              for k in (0, 1)]
+    whole = run_programs(quick, Recorder(None))
+    assert [c["programs"] for c in counts] == [3, 2]   # indices 0, 2, 4 and 1, 3
+    for key in ("generated", "mutated", "pathological", "enumerated", "parsed"):
+        assert counts[0][key] + counts[1][key] == whole[key], key
+
+
 @pytest.mark.parametrize("kind,n", [("door", 5), ("lfi", 20), ("api", 30)])
 def test_door_lfi_and_api_cases_find_only_known_bugs(kind, n):
     recorder = Recorder(None, keep_inputs=True)

@@ -19,6 +19,13 @@ from tools.fuzz.record import Recorder
 INPUTS = ("programs", "door", "lfi", "api")
 
 
+def shard(text: str) -> tuple[int, int]:
+    k, _, m = text.partition("/")
+    if not (k.isdigit() and m.isdigit() and int(k) < int(m)):
+        raise argparse.ArgumentTypeError(f"{text!r} is not K/M with 0 <= K < M")
+    return int(k), int(m)
+
+
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="python -m tools.fuzz",
                                      description="Fuzz doorlog: generated, mutated and "
@@ -48,6 +55,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
                         f"(default {DEFAULT} when it exists; 'none': off)")
     parser.add_argument("--problog-every", type=int, default=10,
                         help="ProbLog on every k-th program when it is generated (default 10)")
+    parser.add_argument("--shard", type=shard, default=(0, 1), metavar="K/M",
+                        help="only programs whose index is K modulo M, for M parallel runs "
+                        "of one seed, each with its own --out (default 0/1)")
     parser.add_argument("--no-shrink", action="store_true")
     parser.add_argument("--shrink-per-signature", type=int, default=5,
                         help="shrink the first k failures of each signature (0: all)")
@@ -65,16 +75,17 @@ def main(argv: list[str] | None = None) -> int:
                         max_worlds=args.max_worlds, shrink=not args.no_shrink,
                         problog=None if args.problog in (None, "none") else args.problog,
                         problog_every=args.problog_every, max_seconds=args.max_minutes * 60,
+                        shard=args.shard,
                         mix=tuple(float(x) for x in args.mix.split(",")))
     recorder = Recorder(args.out, args.shrink_per_signature)
     counts: Counter = Counter()
     inputs = args.inputs.split(",")
     started = time.monotonic()
 
-    def progress(index: int, now: Counter) -> None:
-        if (index + 1) % 500 == 0:
-            rate = (index + 1) / max(now["seconds"], 1e-9)
-            print(f"{index + 1} programs, {now['seconds']} s ({rate:.1f}/s), "
+    def progress(done: int, now: Counter) -> None:
+        if done % 500 == 0:
+            rate = done / max(now["seconds"], 1e-9)
+            print(f"{done} programs, {now['seconds']} s ({rate:.1f}/s), "
                   f"{recorder.count} failures", file=sys.stderr, flush=True)
             recorder.write_summary(counts | now)
 

@@ -49,6 +49,7 @@ class Settings:
     problog_every: int = 10         # on generated programs whose index k divides
     problog_timeout: float = 30.0
     max_seconds: float = 0.0        # stop after this long, whatever n (0: never)
+    shard: tuple[int, int] = (0, 1)  # (k, m): only the indices i with i % m == k
     shrink: bool = True
     shrink_calls: int = 300
     shrink_seconds: float = 60.0
@@ -216,12 +217,14 @@ def count_source(counts: Counter, source: Source, replies: dict[str, dict]) -> N
 
 def run_programs(settings: Settings, recorder: Recorder,
                  progress: Callable[[int, Counter], None] | None = None) -> Counter:
-    """Check programs 0..n-1 of ``settings.seed``; failures go to ``recorder``."""
+    """Check programs 0..n-1 of ``settings.seed`` (those of its shard); failures go to
+    ``recorder``.  Shards of one seed split its programs between parallel runs."""
     counts: Counter = Counter()
     started = time.monotonic()
     with Worker(settings.memory_mb) as worker:
         checker = ProgramChecker(worker, settings)
-        for index in range(settings.n):
+        k, m = settings.shard
+        for index in range(k, settings.n, m):
             source = make_source(settings, index)
             replies = checker.run(source.text, steps_of(settings, index))
             count_source(counts, source, replies)
@@ -248,7 +251,7 @@ def run_programs(settings: Settings, recorder: Recorder,
                              {"program.pl": {"text": source.text}})
             counts["seconds"] = round(time.monotonic() - started, 1)
             if progress:
-                progress(index, counts)
+                progress(counts["programs"], counts)
             if settings.max_seconds and counts["seconds"] > settings.max_seconds:
                 break
         counts["worker restarts"] = worker.restarts
