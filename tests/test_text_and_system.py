@@ -94,6 +94,19 @@ def test_printed_variables_are_numbered_per_call_as_problog(capsys):
     assert capsys.readouterr().out == "g(X1,X2,X1)\nh(X1)\nX1 X2 f(X1)\nX1\n"
 
 
+def test_printing_follows_the_proof_depth_first_as_problog(capsys):
+    """ProbLog 2.3 prints x(1) b(1) x(2) b(2): each answer of a(X) is carried through
+    the rest of the body before the next one."""
+    program = """
+    a(1). a(2).
+    b(X) :- write(b(X)), nl.
+    p :- a(X), write(x(X)), nl, b(X).
+    query(p).
+    """
+    Program.from_string(program).query()
+    assert capsys.readouterr().out == "x(1)\nb(1)\nx(2)\nb(2)\n"
+
+
 def test_debugprint_goes_to_stderr(capsys):
     Program.from_string("p :- debugprint(a, 'b c'). query(p).").query()
     captured = capsys.readouterr()

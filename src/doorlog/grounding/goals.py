@@ -51,17 +51,23 @@ class GoalSolver:
 
     def _solve_conj(self, goals: Sequence[Term_], bindings: Bindings, calls: Mode = Mode.CALL):
         """Solutions of a conjunction, in SLD order; ``calls``: the mode of its calls
-        (``Mode.PROOFS`` to get one solution per proof)."""
-        partials: list[Solution] = [(bindings, ())]
-        for goal in goals:
-            extended: list[Solution] = []
-            for b, lits in partials:
-                for ext, more in (yield from self._solve_goal(substitute(goal, b), calls)):
-                    extended.append(({**b, **ext} if ext else b, lits + more))
-            partials = extended
-            if not partials:
-                break
-        return partials
+        (``Mode.PROOFS`` to get one solution per proof).
+
+        Depth-first, as Prolog proves it: each solution of a goal is carried
+        through the rest before the next is tried, so side effects (``write/1``)
+        come in proof order, and no list of partial solutions is held per goal.
+        """
+        solutions: list[Solution] = []
+        stack: list[tuple[int, Bindings, Literals]] = [(0, bindings, ())]
+        while stack:
+            index, b, lits = stack.pop()
+            if index == len(goals):
+                solutions.append((b, lits))
+                continue
+            found = yield from self._solve_goal(substitute(goals[index], b), calls)
+            stack.extend((index + 1, {**b, **ext} if ext else b, lits + more)
+                         for ext, more in reversed(found))
+        return solutions
 
     def _solve_goal(self, goal: Term_, calls: Mode = Mode.CALL):
         """All solutions of one instantiated goal: (new bindings, literals) pairs."""
