@@ -15,7 +15,7 @@ with ProbLog's (and with the other tree's where ProbLog gave none).
     python3 benchmarks/bench_scaling.py --family chain --sizes 1000 10000 --no-problog
 
 The families (``--family``): the issue's probabilistic ``chain``,
-``member`` over a list fact, deterministic ``sumlist``, fuzz-bugs B1's
+``member`` over a list fact, deterministic ``sumlist``, tools/fuzz/BUGS.md B1's
 ``findall`` rule (size: the number of ``d`` facts), B15's ``rulechain``, and
 the ``../shared/bench/gen.py`` families (``grid``, ``ladder``, ``smokers``,
 ``nb``) at a few sizes.

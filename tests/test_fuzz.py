@@ -9,7 +9,7 @@
   (recognised from the failure and its input, not its symptom alone), and
   every construct of the generator must be used (so the campaign cannot
   quietly shrink to nothing).
-- The bugs the harness found (/work/notes/fuzz-bugs.md, ``B<n>``): each fixed
+- The bugs the harness found (tools/fuzz/BUGS.md, ``B<n>``): each fixed
   one pinned by its reproducer with the value worked out by hand, each open
   one a strict xfail naming its id, which passes loudly once it is fixed.
 """
@@ -184,7 +184,7 @@ CONSTRUCTS = [
 
 
 def known_bug(failure, text: str) -> str | None:
-    """The id of a still-open fuzz-bugs.md bug that explains a failure of the CI runs,
+    """The id of a still-open bug of tools/fuzz/BUGS.md that explains a failure of the CI runs,
     judged from the failure *and* its input (so a new fault with the same symptom is
     not explained away).  A fixed bug is not listed: if it comes back, the CI fails."""
     if failure.oracle == "hang" and re.search(r"numlist\(1, \d{4,}, L\)", text):
@@ -228,7 +228,7 @@ def test_door_lfi_and_api_cases_find_only_known_bugs(kind, n):
     assert unexplained(recorder) == []
 
 
-# --- the bugs of /work/notes/fuzz-bugs.md: fixed ones pinned, open ones strict xfails ----
+# --- the bugs of tools/fuzz/BUGS.md: fixed ones pinned, open ones strict xfails ------
 
 API_PROGRAM = "0.4::a. 0.3::c. b :- a. b :- \\+ c. query(b).\n"
 """P(b) = 1 - P(not a, c) = 1 - 0.6 * 0.3 = 0.82; given not a, P(b) = P(not c) = 0.7."""
@@ -237,8 +237,23 @@ LARGE_RUNS = ("api-bdd", "cli")
 """For the large reproducers, whose bugs were in the grounding both compilers share."""
 
 
+def test_every_bug_the_tests_cite_is_in_the_catalogue():
+    """tools/fuzz/BUGS.md is the one catalogue the ``B<n>`` ids point at (it ships
+    with the repository), and the reproducer files it links exist."""
+    from pathlib import Path
+
+    folder = Path(__file__).resolve().parent.parent / "tools" / "fuzz"
+    catalogue = (folder / "BUGS.md").read_text(encoding="utf-8")
+    cited = set(re.findall(r"\bB(\d+)\b", Path(__file__).read_text(encoding="utf-8")))
+    described = set(re.findall(r"^## B(\d+)\. ", catalogue, re.MULTILINE))
+    assert cited and cited <= described
+    assert described == {str(n) for n in range(1, len(described) + 1)}
+    linked = re.findall(r"\]\((bugs/[^)]+)\)", catalogue)
+    assert linked and all((folder / name).is_file() for name in linked)
+
+
 def known(bug: str, what: str):
-    return pytest.mark.xfail(strict=True, reason=f"fuzz-bugs.md {bug}: {what}")
+    return pytest.mark.xfail(strict=True, reason=f"tools/fuzz/BUGS.md {bug}: {what}")
 
 
 def deep_negation(n: int) -> str:
@@ -320,7 +335,7 @@ B1_PROGRAM = ("d(1). d(2). d(3). d(4).\n0.05::b(X) :- d(X).\n0.25::c(X) :- d(X).
 @pytest.mark.parametrize("runs", [("api-bdd",), ("api-ddnnf",)])
 def test_fixed_b1_findall_rule_compiles(runs):
     # ProbLog draws the rule once per (X, L), L the one list findall gives: four X's.
-    # A 3 s budget: the BDD's blow-up ran for minutes (fuzz-bugs.md has the figures).
+    # A 3 s budget: the BDD's blow-up ran for minutes (tools/fuzz/BUGS.md, B1).
     with Worker() as worker:
         fast = ProgramChecker(worker, Settings(budget=3.0))
         expected = expect({"g": 1 - (1 - 0.25 * 0.25) ** 4})

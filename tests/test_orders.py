@@ -116,7 +116,7 @@ FINDALL_RULE = """0.05::b(X) :- d(X).
 0.25::c(X) :- d(X).
 0.25::g :- c(X), findall(Y, b(Y), L).
 """
-"""fuzz-bugs B1: the rule's choice is drawn per (X, L), one per body, each body
+"""tools/fuzz/BUGS.md B1: the rule's choice is drawn per (X, L), one per body, each body
 testing every ``b(Y)``; findall always succeeds with exactly one L, so
 P(g) = 1 - (1 - 0.25 * 0.25) ** n for n values of d."""
 
