@@ -20,9 +20,9 @@ from doorlog.door.features import (
     ThresholdsError,
     bin_value,
     discretise,
-    evidence_atoms,
     measure,
 )
+from doorlog.door.supports import evidence_atoms
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 DEFAULT = Thresholds()

@@ -14,6 +14,7 @@ import numpy as np
 
 from doorlog.door.data import ACTION_POINTS, ACTIONS
 from doorlog.door.features import FEATURE_VALUES, FEATURES
+from doorlog.door.supports import one_hot
 
 TIE_TOLERANCE = 1e-12
 """Probabilities closer than this are a tie (the earlier class wins)."""
@@ -45,9 +46,10 @@ def evidence(codes: np.ndarray) -> dict[str, bool]:
     """One-hot evidence of a row of feature codes (then, if present, label codes)."""
     vocabulary = [*FEATURE_VALUES.values(), ACTIONS, ACTION_POINTS]
     names = [*FEATURES, "action", "action_point"]
-    return {f"{name}({value})": k == code
-            for name, values, code in zip(names, vocabulary, codes, strict=False)
-            for k, value in enumerate(values)}
+    row: dict[str, bool] = {}
+    for name, values, code in zip(names, vocabulary, codes, strict=False):
+        row |= one_hot(name, values, values[code])
+    return row
 
 
 def first_best(values: np.ndarray) -> np.ndarray:

@@ -44,6 +44,7 @@ from doorlog.door.counting import evidence
 from doorlog.door.data import ACTION_POINTS, ACTIONS
 from doorlog.door.features import FEATURE_VALUES, FEATURES
 from doorlog.door.noise import COMBINATIONS, marginals_of
+from doorlog.door.supports import ACTION_ATOMS, POINT_ATOMS, atom_text, one_hot
 from doorlog.program import Program
 
 KINDS = ("lever", "knob", "pull", "push", "slide")
@@ -177,7 +178,7 @@ def explain(model, table, likelihood: np.ndarray | None, answers) -> list[Explan
         prior = given_action["prior"]
         prior_odds = float(np.log(prior[a1] / prior[a2]))
         interaction = float(np.log(proba[a1] / proba[a2]) - prior_odds - sum(weights.values()))
-        action = {f"action({a})": k == a1 for k, a in enumerate(ACTIONS)}
+        action = one_hot("action", ACTIONS, ACTIONS[a1])
         rule_p = _posterior(rule_batch, door, action)
         point = ACTION_POINTS[answers.point[i]]
         result.append(Explanation(
@@ -190,7 +191,7 @@ def explain(model, table, likelihood: np.ndarray | None, answers) -> list[Explan
             weights, prior_odds, interaction if math.isfinite(interaction) else float("nan"),
             point, float(answers.point_given_action[i][answers.point[i]]),
             sorted([RuleUse(text, float(p)) for (text, head), p in zip(rules, rule_p, strict=True)
-                    if p >= RULE_THRESHOLD and head in (f"action_point({point})", None)],
+                    if p >= RULE_THRESHOLD and head in (atom_text("action_point", point), None)],
                    key=lambda r: -round(r.probability, 9)),  # ties: clause order
             tuple(answers.unobserved[i]),
             _mpe(program, model.program_text_, door, kinds is not None, model.knowledge)))
@@ -218,8 +219,8 @@ def _mpe(program: Program, text: str, door, has_kinds: bool,
     if isinstance(door, np.ndarray):
         return None
     observed = {atom: bool(value) for atom, value in door.items() if value is not None}
-    hidden = ([f"kind({k})" for k in KINDS] if has_kinds else []) + [
-        f"action({a})" for a in ACTIONS] + [f"action_point({p})" for p in ACTION_POINTS]
+    hidden = ([atom_text("kind", k) for k in KINDS] if has_kinds else []) + [
+        *ACTION_ATOMS, *POINT_ATOMS]
     world = program.mpe(evidence=observed, queries=hidden, knowledge=knowledge)
     true = [atom for atom, value in world.queries.items() if value]
     together = Program.from_string(f"{text}\n'$doorlog_mpe' :- {', '.join(true)}.\n")
@@ -245,8 +246,9 @@ def _marginals(door) -> dict[str, np.ndarray]:
     if isinstance(door, np.ndarray):
         return {f: m[0] for f, m in marginals_of(door[None]).items()}
     # an unobserved feature (the remedy's) weighs nothing: all its values count 1
-    return {f: np.array([1.0 if door[f"{f}({v})"] is None else float(bool(door[f"{f}({v})"]))
-                         for v in FEATURE_VALUES[f]]) for f in FEATURES}
+    values = {f: [door[atom_text(f, v)] for v in FEATURE_VALUES[f]] for f in FEATURES}
+    return {f: np.array([1.0 if value is None else float(bool(value)) for value in row])
+            for f, row in values.items()}
 
 
 def _posterior(batch: BatchQuery, door, extra: Mapping[str, bool]) -> np.ndarray:
@@ -261,11 +263,11 @@ def _posterior(batch: BatchQuery, door, extra: Mapping[str, bool]) -> np.ndarray
 
 def _feature_given_action(batch: BatchQuery) -> dict[str, np.ndarray]:
     """``prior``: P(a); per feature, ``(actions, values)`` P(f = v | a)."""
-    one_hot = [{f"action({b})": b == a for b in ACTIONS} for a in ACTIONS]
-    prior = batch.joint_probabilities(one_hot)[:, 0]
+    actions = [one_hot("action", ACTIONS, a) for a in ACTIONS]
+    prior = batch.joint_probabilities(actions)[:, 0]
     result = {"prior": prior}
     for f in FEATURES:
-        rows = [row | {f"{f}({v})": True} for row in one_hot for v in FEATURE_VALUES[f]]
+        rows = [row | {atom_text(f, v): True} for row in actions for v in FEATURE_VALUES[f]]
         joint = batch.joint_probabilities(rows)[:, 0].reshape(len(ACTIONS), -1)
         with np.errstate(invalid="ignore", divide="ignore"):
             result[f] = joint / prior[:, None]
@@ -277,7 +279,7 @@ def _kind_batch(program: Program, knowledge: str) -> BatchQuery | None:
         return None
     from doorlog.door.model import ACTION_ATOMS, FEATURE_ATOMS
 
-    return BatchQuery(program, [f"kind({k})" for k in KINDS], FEATURE_ATOMS + ACTION_ATOMS,
+    return BatchQuery(program, [atom_text("kind", k) for k in KINDS], FEATURE_ATOMS + ACTION_ATOMS,
                       knowledge)
 
 

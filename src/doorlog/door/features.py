@@ -24,7 +24,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from doorlog.door.data import ACTION_POINTS, ACTIONS, Door, UnknownLabel
+from doorlog.door.data import ACTION_POINTS, ACTIONS, Door
 from doorlog.errors import DoorlogError
 
 FEATURE_VALUES: Mapping[str, tuple[str, ...]] = MappingProxyType({
@@ -40,7 +40,7 @@ cut points in :class:`Thresholds` sit between consecutive values."""
 FEATURES: tuple[str, ...] = tuple(FEATURE_VALUES)
 
 __all__ = ["ACTIONS", "ACTION_POINTS", "FEATURES", "FEATURE_VALUES", "Thresholds",
-           "ThresholdsError", "bin_codes", "bin_value", "discretise", "evidence_atoms",
+           "ThresholdsError", "bin_codes", "bin_value", "discretise",
            "feature_codes", "measure", "measure_boxes"]
 
 
@@ -185,26 +185,3 @@ def discretise(door: Door, thresholds: Thresholds | None = None) -> dict[str, st
 def _boxes(door: Door) -> np.ndarray:
     d, h = door.door, door.handle
     return np.array([[d.xmin, d.ymin, d.xmax, d.ymax, h.xmin, h.ymin, h.xmax, h.ymax]])
-
-
-def evidence_atoms(door: Door, thresholds: Thresholds | None = None,
-                   with_labels: bool = False) -> list[tuple[str, bool]]:
-    """ProbLog evidence for one door: each feature's observed value true and its
-    other values false; with labels, the same for ``action`` and ``action_point``
-    (so a learner sees the classes as mutually exclusive, as the paper's ADs are)."""
-    observed = discretise(door, thresholds)
-    atoms = _one_hot_atoms(observed, FEATURE_VALUES)
-    if with_labels:
-        labels = {"action": door.action, "action_point": door.action_point}
-        for name, value in labels.items():
-            if value is None:
-                raise UnknownLabel("the door has no label, so it cannot give evidence "
-                                   "with labels", f"door {door.id}, column {name}", None, name)
-        atoms += _one_hot_atoms(labels, {"action": ACTIONS, "action_point": ACTION_POINTS})
-    return atoms
-
-
-def _one_hot_atoms(observed: Mapping[str, str | None],
-                   vocabulary: Mapping[str, tuple[str, ...]]) -> list[tuple[str, bool]]:
-    return [(f"{name}({value})", value == observed[name])
-            for name in observed for value in vocabulary[name]]

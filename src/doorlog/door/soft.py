@@ -31,7 +31,7 @@ from doorlog.door.data import ACTION_POINTS, ACTIONS
 from doorlog.door.features import FEATURE_VALUES, FEATURES
 from doorlog.door.noise import COMBINATIONS
 from doorlog.door.remedies import make_possible
-from doorlog.door.supports import ACTION_ATOMS
+from doorlog.door.supports import one_hot
 
 __all__ = ["SoftJoint", "concatenated", "expected_rows", "hard_answers", "soft_answers",
            "virtual_evidence_program"]
@@ -43,8 +43,8 @@ class SoftJoint:
 
     def __init__(self, batch: BatchQuery, likelihood: np.ndarray):
         self.support = np.flatnonzero(likelihood.any(axis=0))
-        rows = [evidence(COMBINATIONS[c]) | _one_hot(a) for c in self.support
-                for a in range(len(ACTIONS))]
+        rows = [evidence(COMBINATIONS[c]) | one_hot("action", ACTIONS, a)
+                for c in self.support for a in ACTIONS]
         joint = batch.joint_probabilities(rows) if rows else np.zeros((0, 14))
         joint = joint.reshape(len(self.support), len(ACTIONS), -1)
         self.action = joint[:, :, 0]
@@ -65,7 +65,7 @@ def hard_answers(batch: BatchQuery, codes: np.ndarray, describe) -> Answers:
     rows, dropped, answers = make_possible(batch, [evidence(row) for row in codes], describe)
     actions = answers[:, :len(ACTIONS)]
     best = first_best(actions)
-    given = [row | {a: i == b for i, a in enumerate(ACTION_ATOMS)}
+    given = [row | one_hot("action", ACTIONS, ACTIONS[b])
              for row, b in zip(rows, best, strict=True)]
     points = (batch.probabilities(given)[:, len(ACTIONS):] if given
               else np.zeros((0, len(ACTION_POINTS))))
@@ -115,10 +115,6 @@ def concatenated(first: Answers, second: Answers) -> Answers:
     return Answers(unobserved=[*first.unobserved, *second.unobserved], **{
         name: np.concatenate([getattr(first, name), getattr(second, name)])
         for name in ANSWER_ARRAYS})
-
-
-def _one_hot(action: int) -> dict[str, bool]:
-    return {a: k == action for k, a in enumerate(ACTION_ATOMS)}
 
 
 def detection_rules() -> str:

@@ -1,4 +1,9 @@
-"""The training doors' supports: what smoothing needs from a learnt theory."""
+"""The door theories' atoms, and the training doors' supports (what smoothing
+needs from a learnt theory).
+
+Every piece of door code writes a label or feature atom through ``atom_text``
+and one-hot evidence through ``one_hot``, so the atoms the evidence names and
+the atoms the batches query cannot drift apart."""
 
 from __future__ import annotations
 
@@ -8,15 +13,44 @@ from collections.abc import Iterable
 import numpy as np
 
 from doorlog.batch import BatchQuery
-from doorlog.door.data import ACTION_POINTS, ACTIONS
-from doorlog.door.features import FEATURE_VALUES
+from doorlog.door.data import ACTION_POINTS, ACTIONS, CLASSES, Door, UnknownLabel
+from doorlog.door.features import FEATURE_VALUES, Thresholds, discretise
 from doorlog.lfi.parameters import Parameter
 from doorlog.program import Program
 
-FEATURE_ATOMS = tuple(f"{name}({value})" for name, values in FEATURE_VALUES.items()
+
+def atom_text(name: str, value: str) -> str:
+    """The ground atom ``name(value)`` as ProbLog writes it (values are plain atoms)."""
+    return f"{name}({value})"
+
+
+def one_hot(name: str, values: Iterable[str], chosen: str | None) -> dict[str, bool]:
+    """Evidence that ``name`` takes the value ``chosen`` and none of its other
+    ``values`` (all false when ``chosen`` is None or not among them)."""
+    return {atom_text(name, value): value == chosen for value in values}
+
+
+FEATURE_ATOMS = tuple(atom_text(name, value) for name, values in FEATURE_VALUES.items()
                       for value in values)
-ACTION_ATOMS = tuple(f"action({a})" for a in ACTIONS)
-POINT_ATOMS = tuple(f"action_point({p})" for p in ACTION_POINTS)
+ACTION_ATOMS = tuple(atom_text("action", a) for a in ACTIONS)
+POINT_ATOMS = tuple(atom_text("action_point", p) for p in ACTION_POINTS)
+
+
+def evidence_atoms(door: Door, thresholds: Thresholds | None = None,
+                   with_labels: bool = False) -> list[tuple[str, bool]]:
+    """ProbLog evidence for one door: each feature's observed value true and its
+    other values false; with labels, the same for ``action`` and ``action_point``
+    (so a learner sees the classes as mutually exclusive, as the paper's ADs are)."""
+    atoms = [item for name, value in discretise(door, thresholds).items()
+             for item in one_hot(name, FEATURE_VALUES[name], value).items()]
+    if with_labels:
+        labels = {"action": door.action, "action_point": door.action_point}
+        for name, value in labels.items():
+            if value is None:
+                raise UnknownLabel("the door has no label, so it cannot give evidence "
+                                   "with labels", f"door {door.id}, column {name}", None, name)
+            atoms += one_hot(name, CLASSES[name], value).items()
+    return atoms
 
 
 class LearntCounts:
