@@ -144,3 +144,20 @@ def test_under_noise_no_mpe_is_given(model):
 def _observed(model, table):
     codes = feature_codes(table.boxes, model.thresholds_)[0]
     return {atom: bool(value) for atom, value in evidence(codes).items()}
+
+
+def test_the_kinds_are_read_from_the_theory(tmp_path):
+    """A theory whose kind/1 has other values (door.pl with ``slide`` renamed) is
+    explained with its own kinds, each the theory's own query."""
+    text = (ROOT / "src" / "doorlog" / "theories" / "door.pl").read_text(encoding="utf-8")
+    theory = tmp_path / "renamed.pl"
+    theory.write_text(text.replace("kind(slide)", "kind(sliding)"), encoding="utf-8")
+    model = DoorModel(str(theory)).fit(TABLE)
+    explanation = model.explain(hand_built("bar"))[0]
+    assert list(explanation.kind) == ["lever", "knob", "pull", "push", "sliding"]
+    observed = {f"{f}({explanation.value(f)})": True for f in FEATURES}
+    sliding = Program.from_string(model.program_text_).query(
+        "kind(sliding)", observed, knowledge="ddnnf")["kind(sliding)"]
+    assert explanation.kind["sliding"] == pytest.approx(sliding, abs=1e-9)
+    assert sum(explanation.kind.values()) == pytest.approx(1.0)
+    assert explanation.mpe.values["kind"] in explanation.kind

@@ -46,9 +46,7 @@ from doorlog.door.features import FEATURE_VALUES, FEATURES
 from doorlog.door.noise import COMBINATIONS, marginals_of
 from doorlog.door.supports import ACTION_ATOMS, POINT_ATOMS, atom_text, one_hot
 from doorlog.program import Program
-
-KINDS = ("lever", "knob", "pull", "push", "slide")
-"""``door.pl``'s handle kinds (a theory without ``kind/1`` has no kind posterior)."""
+from doorlog.terms import is_ground
 
 RULE_THRESHOLD = 0.5
 """A rule is listed as deciding when its body holds with at least this probability."""
@@ -164,7 +162,8 @@ def explain(model, table, likelihood: np.ndarray | None, answers) -> list[Explan
     program = Program.from_string(model.program_text_)
     batch = model._predictor()
     given_action = _feature_given_action(batch)
-    kinds = _kind_batch(program, model.knowledge)
+    kinds = _theory_kinds(program)
+    kind_batch = _kind_batch(program, kinds, model.knowledge)
     rules, rule_batch = _point_rules(program, model.program_text_, model.knowledge)
     result = []
     for i in range(len(table)):
@@ -185,8 +184,8 @@ def explain(model, table, likelihood: np.ndarray | None, answers) -> list[Explan
             table.ids[i],
             {f: dict(zip(FEATURE_VALUES[f], map(float, marginals[f]), strict=True))
              for f in FEATURES},
-            None if kinds is None else dict(zip(KINDS, map(float, _posterior(kinds, door, {})),
-                                                strict=True)),
+            None if kind_batch is None else dict(zip(
+                kinds, map(float, _posterior(kind_batch, door, {})), strict=True)),
             ((ACTIONS[a1], float(proba[a1])), (ACTIONS[a2], float(proba[a2]))),
             weights, prior_odds, interaction if math.isfinite(interaction) else float("nan"),
             point, float(answers.point_given_action[i][answers.point[i]]),
@@ -194,7 +193,7 @@ def explain(model, table, likelihood: np.ndarray | None, answers) -> list[Explan
                     if p >= RULE_THRESHOLD and head in (atom_text("action_point", point), None)],
                    key=lambda r: -round(r.probability, 9)),  # ties: clause order
             tuple(answers.unobserved[i]),
-            _mpe(program, model.program_text_, door, kinds is not None, model.knowledge)))
+            _mpe(program, model.program_text_, door, kinds, model.knowledge)))
     return result
 
 
@@ -208,7 +207,7 @@ class MostProbable:
     """P(these values together | the door's features)."""
 
 
-def _mpe(program: Program, text: str, door, has_kinds: bool,
+def _mpe(program: Program, text: str, door, kinds: tuple[str, ...],
          knowledge: str) -> MostProbable | None:
     """The engine's MPE (``Program.mpe``) over the hidden atoms, given the observed
     features, with the probability of its values together.  It may differ from
@@ -219,8 +218,7 @@ def _mpe(program: Program, text: str, door, has_kinds: bool,
     if isinstance(door, np.ndarray):
         return None
     observed = {atom: bool(value) for atom, value in door.items() if value is not None}
-    hidden = ([atom_text("kind", k) for k in KINDS] if has_kinds else []) + [
-        *ACTION_ATOMS, *POINT_ATOMS]
+    hidden = [*(atom_text("kind", k) for k in kinds), *ACTION_ATOMS, *POINT_ATOMS]
     world = program.mpe(evidence=observed, queries=hidden, knowledge=knowledge)
     true = [atom for atom, value in world.queries.items() if value]
     together = Program.from_string(f"{text}\n'$doorlog_mpe' :- {', '.join(true)}.\n")
@@ -274,12 +272,22 @@ def _feature_given_action(batch: BatchQuery) -> dict[str, np.ndarray]:
     return result
 
 
-def _kind_batch(program: Program, knowledge: str) -> BatchQuery | None:
-    if ("kind", 1) not in program.db:
+def _theory_kinds(program: Program) -> tuple[str, ...]:
+    """The handle kinds a theory defines: the ground arguments of its ``kind/1``
+    heads, in clause order (read from the theory, so a theory with other kinds
+    explains them; none for a theory without ``kind/1``, as ``door_paper.pl``)."""
+    kinds = [str(c.head.args[0]) for c in program.db.clauses
+             if getattr(c.head, "functor", None) == "kind" and len(c.head.args) == 1
+             and is_ground(c.head.args[0])]
+    return tuple(dict.fromkeys(kinds))
+
+
+def _kind_batch(program: Program, kinds: tuple[str, ...], knowledge: str) -> BatchQuery | None:
+    if not kinds:
         return None
     from doorlog.door.model import ACTION_ATOMS, FEATURE_ATOMS
 
-    return BatchQuery(program, [atom_text("kind", k) for k in KINDS], FEATURE_ATOMS + ACTION_ATOMS,
+    return BatchQuery(program, [atom_text("kind", k) for k in kinds], FEATURE_ATOMS + ACTION_ATOMS,
                       knowledge)
 
 
