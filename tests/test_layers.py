@@ -36,7 +36,7 @@ LAYERS: dict[str, tuple[tuple[str, ...], frozenset[str]]] = {
     "package": (("doorlog.__init__",), frozenset({"base", "syntax", "grounding", "kc",
                                                    "compilation", "loader", "inference",
                                                    "tasks", "program", "batch", "lfi"})),
-    "cli": (("doorlog.cli", "doorlog.learn_cli"),
+    "cli": (("doorlog.cli", "doorlog.learn_cli", "doorlog.output"),
             frozenset({"base", "syntax", "grounding", "kc", "compilation", "loader", "inference",
                        "tasks", "program", "batch", "lfi", "package"})),
     "door": (("doorlog.door",), frozenset({"base", "syntax", "grounding", "kc", "compilation",

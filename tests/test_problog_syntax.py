@@ -6,7 +6,7 @@ import pytest
 from test_cli import doorlog, write
 
 from doorlog import Program
-from doorlog.cli import prolog_float
+from doorlog.output import prolog_float
 
 
 def test_the_tutorial_network_written_with_left_arrows() -> None:

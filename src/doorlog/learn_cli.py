@@ -26,6 +26,7 @@ from typing import TextIO
 from doorlog.errors import UsageError
 from doorlog.files import check_writable, write_atomically
 from doorlog.kc.circuit import compilers
+from doorlog.output import format_results
 from doorlog.progress import Progress
 
 PROBLOG_COMPILERS = {"sdd": "bdd", "sddx": "bdd"}
@@ -156,7 +157,6 @@ def _learn(args: argparse.Namespace) -> int:
 
 
 def _summary(result, stream: TextIO) -> None:
-    from doorlog.cli import format_results
 
     stream.write(format_results(result.weights))
     for name in result.unsupported:

@@ -16,6 +16,8 @@ import pathlib
 import sys
 from typing import TYPE_CHECKING
 
+from doorlog.door.experiment_command import add_experiment_command
+from doorlog.door.options import noise_option, thresholds_option
 from doorlog.errors import DoorlogError
 from doorlog.files import check_writable, write_atomically
 
@@ -54,27 +56,8 @@ def register(cli) -> None:
                          "features, handle kind, weights of evidence between the two most "
                          "probable actions, the rules behind the action point")
     predict.set_defaults(run=predict_command)
-    from doorlog.door.experiment_command import add_experiment_command
-
     add_experiment_command(cli.add_command("experiment",
                                            help="the paper's evaluation (Tables 2 and 3)"))
-
-
-def noise_option(args: argparse.Namespace):
-    """The noise the command line gives (None: the model's own)."""
-    from doorlog.door.noise import BOXES, NoiseModel
-
-    given = {box: getattr(args, f"{box}_sigma") or args.box_sigma for box in BOXES}
-    if not any(given.values()):
-        return None
-    return NoiseModel(*(NoiseModel.parse(given[box] or 0, f"--{box}-sigma").door
-                        for box in BOXES))
-
-
-def thresholds_option(args: argparse.Namespace) -> Thresholds | None:
-    from doorlog.door.features import Thresholds
-
-    return Thresholds.from_file(args.thresholds) if getattr(args, "thresholds", None) else None
 
 
 def learn_csv_command(args: argparse.Namespace) -> int:

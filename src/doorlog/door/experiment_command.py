@@ -13,6 +13,7 @@ import argparse
 import json
 import sys
 
+from doorlog.door.options import thresholds_option
 from doorlog.files import check_writable, write_atomically
 from doorlog.progress import Progress
 
@@ -47,7 +48,6 @@ def add_experiment_command(experiment: argparse.ArgumentParser) -> None:
 
 
 def experiment_command(args: argparse.Namespace) -> int:
-    from doorlog.door.commands import thresholds_option
     from doorlog.door.data import load_doors, shipped_doors
     from doorlog.door.experiment import METHODS, run_experiment
     from doorlog.door.report import check_plot_path, format_report, write_plot

@@ -42,9 +42,9 @@ import numpy as np
 from doorlog.batch import BatchQuery
 from doorlog.door.counting import evidence
 from doorlog.door.data import ACTION_POINTS, ACTIONS
-from doorlog.door.features import FEATURE_VALUES, FEATURES
+from doorlog.door.features import FEATURE_VALUES, FEATURES, feature_codes
 from doorlog.door.noise import COMBINATIONS, marginals_of
-from doorlog.door.supports import ACTION_ATOMS, POINT_ATOMS, atom_text, one_hot
+from doorlog.door.supports import ACTION_ATOMS, FEATURE_ATOMS, POINT_ATOMS, atom_text, one_hot
 from doorlog.program import Program
 from doorlog.terms import is_ground
 
@@ -232,8 +232,6 @@ def _door_evidence(table, model, likelihood, answers, i: int):
     unobserved), or its likelihood over the combinations under noise."""
     if likelihood is not None and likelihood[i].max() < 1.0:
         return likelihood[i]
-    from doorlog.door.features import feature_codes
-
     row = evidence(feature_codes(table.boxes[i:i + 1], model.thresholds_)[0])
     dropped = set(answers.unobserved[i])
     return {atom: (None if atom.split("(", 1)[0] in dropped else value)
@@ -285,8 +283,6 @@ def _theory_kinds(program: Program) -> tuple[str, ...]:
 def _kind_batch(program: Program, kinds: tuple[str, ...], knowledge: str) -> BatchQuery | None:
     if not kinds:
         return None
-    from doorlog.door.model import ACTION_ATOMS, FEATURE_ATOMS
-
     return BatchQuery(program, [atom_text("kind", k) for k in kinds], FEATURE_ATOMS + ACTION_ATOMS,
                       knowledge)
 
@@ -296,8 +292,6 @@ def _point_rules(program: Program, text: str, knowledge: str
     """The clauses for action_point/1 and for the atoms their bodies call, as
     (text, head for an action_point clause, else None), and a batch that gives
     each one's P(body) (an auxiliary atom per clause)."""
-    from doorlog.door.model import ACTION_ATOMS, FEATURE_ATOMS
-
     clauses = [c for c in program.db.clauses if getattr(c.head, "functor", None)
                == "action_point"]
     called = {atom for c in clauses for atom in ATOM.findall(str(c.body))}
