@@ -21,6 +21,7 @@ from doorlog.door.experiment import (
 )
 from doorlog.door.report import format_report
 from doorlog.door.splits import ExperimentError, fold_splits, random_splits
+from doorlog.errors import InvalidFileError
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 DOORS = load_doors(ROOT / "data" / "doors.csv")
@@ -228,3 +229,24 @@ def test_the_plot_has_no_empty_panel_and_shows_expected_counts_with_decimals(res
     assert svg.count('<g id="patch_') > 2 + 2 * len(result.methods)
     random_center = result.method("random").point.confusion[-1, -1]
     assert random_center != round(random_center) and f"{random_center:.1f}" in svg
+
+
+def test_a_figure_is_saved_whole_or_not_at_all(tmp_path):
+    """plotting.save_figure: the format from the extension, the figure closed, and a
+    figure that fails to draw leaves the old file as it was (drawn in memory first)."""
+    pytest.importorskip("matplotlib")
+    from doorlog.door.plotting import file_pyplot, save_figure
+
+    target = tmp_path / "figure.png"
+    pyplot = file_pyplot(target)
+    figure = pyplot.figure()
+    figure.gca().plot([0, 1], [1, 0])
+    save_figure(figure, target)
+    assert target.read_bytes().startswith(b"\x89PNG") and not pyplot.get_fignums()
+    broken = pyplot.figure()
+    broken.gca().text(0, 0, "$\\undefinedmacro$")   # mathtext that cannot be drawn
+    with pytest.raises(ValueError):
+        save_figure(broken, target)
+    assert target.read_bytes().startswith(b"\x89PNG") and not pyplot.get_fignums()
+    with pytest.raises(InvalidFileError, match="one of .png, .svg, .pdf"):
+        file_pyplot(tmp_path / "figure.jpg")

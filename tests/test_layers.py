@@ -146,3 +146,41 @@ def test_a_lower_layer_importing_a_higher_one_is_found(tmp_path: pathlib.Path) -
     assert violations(tmp_path) == [
         ("doorlog.kc.bad", "doorlog.grounding", "kc", "grounding"),
         ("doorlog.kc.bad", "doorlog.grounding.ground_program", "kc", "grounding")]
+
+
+def import_cycles(prefixes: tuple[str, ...], src: pathlib.Path = SRC) -> list[list[str]]:
+    """The import cycles among the modules under ``prefixes`` (lazy imports
+    included), each as the list of modules around it."""
+    modules = {module_name(p, src): p for p in sorted((src / "doorlog").rglob("*.py"))}
+    mine = {m for m in modules if m.startswith(prefixes)}
+    graph = {m: {t for t in imported(modules[m], src) if t in mine and t != m} for m in mine}
+    cycles, done = [], set()
+
+    def visit(module: str, path: list[str]) -> None:
+        for target in sorted(graph[module]):
+            if target in path:
+                cycles.append(path[path.index(target):] + [target])
+            elif target not in done:
+                visit(target, path + [target])
+        done.add(module)
+
+    for module in sorted(mine):
+        if module not in done:
+            visit(module, [module])
+    return cycles
+
+
+def test_the_door_modules_and_the_clis_import_each_other_one_way() -> None:
+    """Within a layer the rule is one way too: a lazy import must not hide a cycle."""
+    assert import_cycles(("doorlog.door", "doorlog.cli", "doorlog.learn_cli",
+                          "doorlog.output")) == []
+
+
+def test_an_import_cycle_is_found(tmp_path: pathlib.Path) -> None:
+    door = tmp_path / "doorlog" / "door"
+    door.mkdir(parents=True)
+    (door / "__init__.py").write_text("")
+    (door / "a.py").write_text("from doorlog.door.b import f\n")
+    (door / "b.py").write_text("def f():\n    from doorlog.door import a\n")
+    assert import_cycles(("doorlog.door",), tmp_path) == [
+        ["doorlog.door.a", "doorlog.door.b", "doorlog.door.a"]]

@@ -50,7 +50,8 @@ def add_experiment_command(experiment: argparse.ArgumentParser) -> None:
 def experiment_command(args: argparse.Namespace) -> int:
     from doorlog.door.data import load_doors, shipped_doors
     from doorlog.door.experiment import METHODS, run_experiment
-    from doorlog.door.report import check_plot_path, format_report, write_plot
+    from doorlog.door.plotting import check_plot_path
+    from doorlog.door.report import format_report, write_plot
     from doorlog.door.splits import ExperimentError, fold_splits, random_splits
 
     if args.json:

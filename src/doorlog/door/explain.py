@@ -143,7 +143,7 @@ class Explanation:
 
     def plot(self, axis=None):
         """A bar chart of the weights of evidence (needs matplotlib); returns the axis."""
-        from doorlog.door.report import require_matplotlib
+        from doorlog.door.plotting import require_matplotlib
 
         require_matplotlib()
         from matplotlib import pyplot

@@ -186,16 +186,9 @@ def format_noise_report(result: NoiseResult) -> str:
 
 def write_noise_plot(result: NoiseResult, path) -> None:
     """Accuracy (both tasks) and action log-loss against sigma, one line per method."""
-    import io
-    import pathlib
+    from doorlog.door.plotting import file_pyplot, save_figure
 
-    from doorlog.door.report import check_plot_path, require_matplotlib
-    from doorlog.files import write_atomically
-
-    check_plot_path(path)
-    require_matplotlib().use("Agg")
-    from matplotlib import pyplot
-
+    pyplot = file_pyplot(path)
     rows = result.rows()
     figure, axes = pyplot.subplots(1, 3, figsize=(13, 3.8))
     for method, label in NOISE_METHODS.items():
@@ -212,7 +205,4 @@ def write_noise_plot(result: NoiseResult, path) -> None:
     axes[2].set_yscale("log")
     axes[0].legend()
     figure.tight_layout()
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format=pathlib.Path(path).suffix.lower()[1:], dpi=80)
-    pyplot.close(figure)
-    write_atomically(path, buffer.getvalue())
+    save_figure(figure, path)

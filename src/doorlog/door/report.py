@@ -10,7 +10,6 @@ of the paired test against J48 and against the majority class.
 
 from __future__ import annotations
 
-import io
 import pathlib
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -27,14 +26,11 @@ from doorlog.door.experiment import (
     ExperimentResult,
     MethodResult,
 )
+from doorlog.door.plotting import file_pyplot, save_figure
 from doorlog.door.statistics import PAIRED_TEST
-from doorlog.errors import DoorlogError, InvalidFileError
-from doorlog.files import check_writable, write_atomically
 
 TITLES = {"action": "Table 2. Action recognition",
           "action_point": "Table 3. Action-point recognition"}
-
-PLOT_FORMATS = (".png", ".svg", ".pdf")
 
 BASELINE_NAMES = {"j48": "J48", "majority": "majority"}
 
@@ -210,33 +206,11 @@ class LabelledAccuracy:
 
 # --- plots ---------------------------------------------------------------------------
 
-def check_plot_path(path: str | pathlib.Path) -> None:
-    """Before a run: a known format, matplotlib installed, a writable folder."""
-    suffix = pathlib.Path(path).suffix.lower()
-    if suffix not in PLOT_FORMATS:
-        raise InvalidFileError(f"Cannot plot to {path}: the format comes from the extension, "
-                               f"one of {', '.join(PLOT_FORMATS)}")
-    require_matplotlib()
-    check_writable(path)
-
-
-def require_matplotlib():
-    """The matplotlib module, or the error that says how to get it."""
-    try:
-        import matplotlib
-    except ImportError:
-        raise DoorlogError("--plot needs matplotlib: pip install 'doorlog[plot]'") from None
-    return matplotlib
-
-
 def write_plot(result: ExperimentResult, path: str | pathlib.Path) -> None:
     """The two tables as bar charts (95 % intervals as error bars, the paper's
     figures as markers) and every confusion matrix, in the format of the
     file's extension, written atomically."""
-    check_plot_path(path)
-    require_matplotlib().use("Agg")
-    from matplotlib import pyplot
-
+    pyplot = file_pyplot(path)
     methods = result.methods
     columns = max(2, len(methods))
     figure = pyplot.figure(figsize=(3.6 * columns, 11))
@@ -249,10 +223,7 @@ def write_plot(result: ExperimentResult, path: str | pathlib.Path) -> None:
             stop = (column + 1) * 2 * columns // len(methods)
             _matrix(figure.add_subplot(layout[row, start:stop]), method, task)
     figure.tight_layout()
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format=pathlib.Path(path).suffix.lower()[1:], dpi=80)
-    pyplot.close(figure)
-    write_atomically(path, buffer.getvalue())
+    save_figure(figure, path)
 
 
 def _bars(axis, result: ExperimentResult, task: str) -> None:
