@@ -191,6 +191,22 @@ def test_a_faulty_module_is_an_error_naming_the_module_and_line(tmp_path, module
         run(tmp_path, ":- use_module('bad.py').", module, "bad.py")
 
 
+def test_a_malformed_export_is_a_doorlog_error_where_it_is_made(tmp_path):
+    """The decorators' own errors are ExternErrors (and still ValueErrors), so the
+    loader reports them as what they are, not as a module that crashed."""
+    from doorlog.extern import ExportError, ResultError, problog_export
+
+    with pytest.raises(ExternError) as caught:
+        problog_export("+integer")
+    assert isinstance(caught.value, ExportError | ValueError)
+    assert issubclass(ResultError, ExternError)
+    with pytest.raises(ExternError) as caught:
+        run(tmp_path, ":- use_module('bad.py').", "from problog.extern import problog_export"
+            "\n\n@problog_export('+int', '+bogus')\ndef f(x, y):\n    return x\n", "bad.py")
+    assert str(caught.value).startswith("Python module bad.py: not an argument mode: '+bogus'")
+    assert "failed while loading" not in str(caught.value)
+
+
 def test_an_exception_in_a_call_names_the_function_its_line_and_the_call(tmp_path):
     with pytest.raises(ExternError, match=r"inverse/2 \(Python, mylib.py\) raised "
                        r"ZeroDivisionError: .*\(called as inverse\(0,X\) at 2:9\) "

@@ -9,6 +9,7 @@ SQLite files written in ``tmp_path``.
 
 from __future__ import annotations
 
+import pathlib
 import sqlite3
 
 import pytest
@@ -152,6 +153,23 @@ def test_db_errors_name_the_file_and_row(tmp_path, files, directive, error, wher
         (tmp_path / name).write_text(text, encoding="utf-8")
     with pytest.raises(error, match=where):
         Program.from_string(f"{DB}\n:- {directive}.\n", folder=tmp_path).query()
+
+
+def test_a_csv_file_the_system_cannot_read_is_a_located_error(tmp_path, monkeypatch):
+    """An OSError while reading (permission denied, an I/O error) is an
+    InvalidFileError at the directive, not an internal error."""
+    (tmp_path / "p.csv").write_text("a,b\n1,2\n", encoding="utf-8")
+    real_open = pathlib.Path.open
+
+    def refused(self, *args, **kwargs):
+        if self.name == "p.csv":
+            raise PermissionError(13, "Permission denied", str(self))
+        return real_open(self, *args, **kwargs)
+
+    monkeypatch.setattr(pathlib.Path, "open", refused)
+    with pytest.raises(InvalidFileError, match=r"Cannot read '.*p.csv': Permission denied "
+                                               r"at 2:4"):
+        Program.from_string(f"{DB}\n:- csv_load('p.csv', p).\n", folder=tmp_path).query()
 
 
 def test_an_unknown_library_lists_the_libraries():

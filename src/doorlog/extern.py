@@ -49,7 +49,7 @@ import numbers
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 
-from doorlog.errors import DoorlogError
+from doorlog.errors import DoorlogError, ExternError
 from doorlog.grounding.builtins import check_arguments, testing_instantiation, unified
 from doorlog.grounding.unify import Bindings
 from doorlog.terms import (
@@ -72,13 +72,15 @@ TYPES = {"str": "s", "int": "i", "float": "f", "list": "L", "term": "*"}
 """The argument types, with the mode code a bound argument of that type must pass."""
 
 
-class ExportError(ValueError):
+class ExportError(ExternError, ValueError):
     """A malformed export (an unknown type, an output before an input); the loader
-    reports it with the module's file and line."""
+    reports it with the module's file and line.  (A ValueError too, for code
+    written against ProbLog's decorators.)"""
 
 
-class ResultError(TypeError):
-    """A function returned what its outputs' types cannot take."""
+class ResultError(ExternError, TypeError):
+    """A function returned what its outputs' types cannot take; the call reports it
+    with the function's and the goal's location."""
 
 
 @dataclass(frozen=True)
@@ -171,6 +173,8 @@ def export_builtin(export: Export, report: Report):
             outputs = args if export.kind == "raw" else args[inputs:]
             solutions = [_outputs(r, outputs, types[len(types) - len(outputs):], export)
                          for r in results]
+        except ResultError as error:
+            raise report(export, error, goal) from None
         except DoorlogError:
             raise
         except Exception as error:

@@ -66,6 +66,9 @@ def _execute(path: Path, location: Location | None) -> types.ModuleType:
                 if (error.name or "").startswith("problog") else "")
         raise ExternError(f"Python module {path.name} cannot import {error.name or ''}: "
                           f"{error}{hint}", _where(error, path, location)) from None
+    except extern.ExportError as error:
+        raise ExternError(f"Python module {path.name}: {error.base_message}",
+                          _where(error, path, location)) from None
     except Exception as error:
         raise ExternError(f"Python module {path.name} failed while loading: "
                           f"{type(error).__name__}: {error}",
@@ -122,7 +125,7 @@ def _reporter(path: Path) -> extern.Report:
         called = format_brief(goal) + (f" at {goal.location}" if goal.location else "")
         where = _where(error, path, None) or Location(_first_line(export.function), 1,
                                                        str(path))
-        what = (str(error) if isinstance(error, extern.ResultError)
+        what = (error.base_message if isinstance(error, extern.ResultError)
                 else f"raised {type(error).__name__}: {error}")
         return ExternError(f"{export.name}/{len(export.modes)} (Python, {path.name}) {what} "
                            f"(called as {called})", where)

@@ -104,6 +104,9 @@ def _read_csv(path: Path, goal: Term) -> tuple[list[str], list[Row]]:
             lines.extend((reader.line_num, row) for row in reader if row)
     except (UnicodeDecodeError, csv.Error) as error:
         raise InvalidFileError(f"Cannot read '{path}' as CSV: {error}", goal.location) from None
+    except OSError as error:
+        raise InvalidFileError(f"Cannot read '{path}': {error.strerror or error}",
+                               goal.location) from None
     if not lines:
         raise InvalidFileError(f"'{path}' has no header row", goal.location)
     header = lines[0][1]
