@@ -166,7 +166,8 @@ class DoorTable:
                    [d.action_point for d in doors], names or RowNames("doors"), extra)
 
     def take(self, positions: Sequence[int]) -> DoorTable:
-        """The doors at these positions (messages still name them as before)."""
+        """The doors at these positions; messages about them still name each
+        door by its row in the original input."""
         index = list(positions)
         names = _Renumbered(self.names, index)
         return DoorTable([self.ids[i] for i in index], self.boxes[index],

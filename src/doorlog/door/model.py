@@ -91,11 +91,9 @@ DOOR_PREDICATES: tuple[str, ...] = ("action", "action_point", *FEATURES)
 """What a door model defines (each with arity 1): the labels and the features."""
 
 KNOWLEDGE = "ddnnf"
-"""The door model's compiler.  Both are exact and learn the same model (weights
-agree to 2e-16 on every split), but the door theories' circuits are much
-smaller as d-DNNF: ``door_paper``'s EM circuit has 1,437 nodes in 28 levels
-against the BDD's 20,042 in 405, and an E-step costs per level, so
-``doorlog experiment`` spends a third of the time."""
+"""The door model's compiler.  Both are exact and learn the same model, but the
+door theories' circuits are much smaller and shallower as d-DNNF, and an E-step
+costs per level (benchmarks/README.md, the door experiment on d-DNNF)."""
 
 NOISE = 1e-12
 """Learnt values below this are EM's rounding residue (a head no training door
@@ -104,9 +102,8 @@ the unsmoothed model rules out."""
 
 NOISE_EM_ITERATIONS, NOISE_EM_TOLERANCE = 30, 1e-4
 """Training under noise: EM over the virtual evidence stops when no door's
-weight on any feature combination changes by more than the tolerance (it
-converges linearly, the change shrinking by about 0.6 an iteration on the
-shipped doors at sigma 0.1: about 20 runs of the inner EM)."""
+weight on any feature combination changes by more than the tolerance; it
+converges linearly, so the iteration cap is a guard, not the usual stop."""
 
 POINT_PROBABILITIES = ("marginal", "given_action")
 """``predict_proba``'s two readings of P(action point): see ``DoorModel.predict_proba``."""
@@ -365,7 +362,7 @@ class DoorModel(Estimator):
         ``box_sigma``; 0: exact boxes); under noise the answers are exact
         conditional probabilities given the boxes as virtual evidence
         (:mod:`doorlog.door.soft`), and a door without noise gets the
-        hard-evidence answers, computed as they always were.
+        hard-evidence answers (one-hot evidence on its features).
         """
         batch = self._predictor()
         table, _ = as_table(X, require_labels=False)

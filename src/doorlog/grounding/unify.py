@@ -76,9 +76,9 @@ def _occurs(var: Var, term: Term_, bindings: Bindings) -> bool:
 
 SHALLOW = 100
 """How deep the recursive walks go before the explicit-stack one takes over: terms
-are mostly shallow once their ground parts are skipped, and recursion is two to
-three times faster there; a deep term (a long list of variables) costs one
-abandoned attempt."""
+are mostly shallow once their ground parts are skipped, and there recursion is
+the faster walk (benchmarks/README.md); a deep term (a long list of variables)
+costs one abandoned attempt."""
 
 
 class _TooDeep(Exception):

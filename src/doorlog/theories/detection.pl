@@ -33,9 +33,9 @@
 % doorlog evaluates this query on one compiled circuit: the model's circuit
 % for P(action, action point, features) (the one hard evidence uses),
 % composed with the mutually exclusive choice of c and its weight L(c) -- the
-% same function as compiling the program above, whose circuit doorlog's
-% d-DNNF compiler is slow to find for door.pl (benchmarks/README.md) against
-% milliseconds for the composition.  doorlog.door.soft writes the program above for any door
+% same function as compiling the program above, but without compiling the 405
+% noise facts into the model's circuit, which is far costlier for door.pl
+% (benchmarks/README.md has the figures).  doorlog.door.soft writes the program above for any door
 % (virtual_evidence_program), and the tests check that the engine's exact
 % inference on it gives the same numbers.
 detected :- aspect_ratio(A), rel_width(W), rel_height(H), x_pos(X), y_pos(Y),
