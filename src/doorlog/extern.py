@@ -48,6 +48,7 @@ from __future__ import annotations
 import numbers
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
+from types import MappingProxyType
 
 from doorlog.errors import DoorlogError, ExternError
 from doorlog.grounding.builtins import check_arguments, testing_instantiation, unified
@@ -68,7 +69,7 @@ from doorlog.terms import is_ground as _is_ground
 EXPORTS = "__doorlog_exports__"
 """The name, in a module's namespace, of the list of its exports."""
 
-TYPES = {"str": "s", "int": "i", "float": "f", "list": "L", "term": "*"}
+TYPES = MappingProxyType({"str": "s", "int": "i", "float": "f", "list": "L", "term": "*"})
 """The argument types, with the mode code a bound argument of that type must pass."""
 
 

@@ -21,6 +21,7 @@ import math
 import pathlib
 import sys
 from collections.abc import Callable
+from types import MappingProxyType
 from typing import TextIO
 
 from doorlog.errors import UsageError
@@ -29,7 +30,7 @@ from doorlog.kc.circuit import compilers
 from doorlog.output import format_results
 from doorlog.progress import Progress
 
-PROBLOG_COMPILERS = {"sdd": "bdd", "sddx": "bdd"}
+PROBLOG_COMPILERS = MappingProxyType({"sdd": "bdd", "sddx": "bdd"})
 """ProbLog's knowledge compilers that doorlog does not have, and the one it uses instead."""
 
 

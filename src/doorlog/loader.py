@@ -8,6 +8,7 @@ directives (``:- use_module(library(lists)).``, ``:- consult(file).``,
 from __future__ import annotations
 
 from pathlib import Path
+from types import MappingProxyType
 
 from doorlog.errors import DoorlogError, InvalidFileError, Location
 from doorlog.grounding import libraries
@@ -191,13 +192,13 @@ def _use_module_importing(db: ClauseDB, goal: Term, folder: Path | None, locatio
     _use_module(db, goal.args[0], folder, location)
 
 
-DIRECTIVES = {
+DIRECTIVES = MappingProxyType({
     ("use_module", 1): lambda db, goal, folder, where: _use_module(db, goal.args[0], folder,
                                                                    where),
     ("use_module", 2): _use_module_importing, ("module", 2): _ignored,
     ("consult", 1): _consult, (".", 2): _consult, ("unknown", 1): _unknown,
     ("dynamic", 1): _dynamic, ("discontiguous", 1): _ignored, (":", 2): _consult_into_scope,
-}
+})
 """The directives (``:- goal.``) doorlog runs as it loads a program."""
 
 

@@ -16,6 +16,8 @@ have, which is what the reader needs: ``xfx`` gives (P-1, P-1), ``xfy``
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from types import MappingProxyType
 from typing import NamedTuple
 
 
@@ -30,7 +32,7 @@ class Prefix(NamedTuple):
     arg_max: int
 
 
-_INFIX_SPEC: list[tuple[int, str, str]] = [
+_INFIX_SPEC: tuple[tuple[int, str, str], ...] = (
     (1200, "xfx", ":- --> <-"),
     (1100, "xfy", "; |"),
     (1050, "xfy", "-> *->"),
@@ -44,14 +46,14 @@ _INFIX_SPEC: list[tuple[int, str, str]] = [
     (400, "yfx", "* / // mod rem << >> div rdiv"),
     (200, "xfx", "**"),
     (200, "xfy", "^"),
-]
+)
 
-_PREFIX_SPEC: list[tuple[int, str, str]] = [
+_PREFIX_SPEC: tuple[tuple[int, str, str], ...] = (
     (1200, "fx", ":- ?-"),
     (900, "fy", "\\+ not"),
     (900, "fx", "~"),
     (200, "fy", "- + \\"),
-]
+)
 
 
 def _infix_table() -> dict[str, Infix]:
@@ -72,10 +74,10 @@ def _prefix_table() -> dict[str, Prefix]:
     return table
 
 
-INFIX: dict[str, Infix] = _infix_table()
+INFIX: Mapping[str, Infix] = MappingProxyType(_infix_table())
 """Infix operators by name."""
 
-PREFIX: dict[str, Prefix] = _prefix_table()
+PREFIX: Mapping[str, Prefix] = MappingProxyType(_prefix_table())
 """Prefix operators by name."""
 
 def is_symbol_operator(name: str) -> bool:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
+from types import MappingProxyType
 
 from doorlog.compilation.cache import CircuitCache
 from doorlog.compilation.portfolio import DEFAULT_PORTFOLIO, Portfolio
@@ -43,7 +44,7 @@ AtomLike = str | Term
 """An atom given by its text (parsed) or as a term."""
 EvidenceLike = Mapping[AtomLike, bool] | Iterable[tuple[AtomLike, bool]] | None
 """Evidence given to the Python API: a mapping of atoms to values, or (atom, value) pairs."""
-EVIDENCE_VALUES = {"true": True, "false": False}
+EVIDENCE_VALUES = MappingProxyType({"true": True, "false": False})
 """Evidence values as ProbLog writes them; the Python API also takes ``bool``."""
 
 

@@ -22,6 +22,7 @@ from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from importlib import resources
 from operator import itemgetter
+from types import MappingProxyType
 
 import numpy as np
 
@@ -56,7 +57,8 @@ ACTION_POINTS: tuple[str, ...] = ("up", "down", "left", "right", "center")
 TASKS: tuple[str, ...] = LABEL_COLUMNS
 """The two predictions: the label columns of a door table."""
 
-CLASSES: dict[str, tuple[str, ...]] = {"action": ACTIONS, "action_point": ACTION_POINTS}
+CLASSES: Mapping[str, tuple[str, ...]] = MappingProxyType(
+    {"action": ACTIONS, "action_point": ACTION_POINTS})
 """Each task's classes, in the paper's order."""
 
 MIN_HANDLE_INSIDE = 0.8

@@ -30,8 +30,9 @@ from __future__ import annotations
 
 import time
 from collections import Counter
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from types import MappingProxyType
 
 import numpy as np
 
@@ -52,13 +53,13 @@ from doorlog.door.tree import DecisionTree
 from doorlog.lfi.parameters import find_parameters
 from doorlog.program import Program
 
-METHODS: dict[str, str] = {
+METHODS: Mapping[str, str] = MappingProxyType({
     "random": "Random classifier",
     "majority": "Majority classifier",
     "j48": "C4.5 tree (J48)",
     "door_paper": "Relational, door_paper.pl",
     "door": "Relational, door.pl",
-}
+})
 """Method name -> label in the tables, in the tables' order."""
 
 THEORY_METHODS = ("door_paper", "door")

@@ -54,8 +54,11 @@ COMBINATIONS: np.ndarray = np.array(list(itertools.product(
 """``(405, 5)``: every combination of feature codes, in mixed-radix order of
 ``FEATURES`` (the last feature varying fastest); a distribution's columns."""
 
+COMBINATIONS.setflags(write=False)
+
 _RADIX = np.array([math.prod(len(FEATURE_VALUES[f]) for f in FEATURES[i + 1:])
                    for i in range(len(FEATURES))], dtype=np.int64)
+_RADIX.setflags(write=False)
 
 BOXES = ("door", "handle")
 SIGMA_COLUMNS = tuple(f"{box}_sigma" for box in BOXES)

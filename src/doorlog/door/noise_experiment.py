@@ -23,8 +23,9 @@ leaf's 0 costs 34.5 nats rather than infinity.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from types import MappingProxyType
 
 import numpy as np
 
@@ -36,11 +37,11 @@ from doorlog.door.noise import perturb
 from doorlog.door.splits import Split
 from doorlog.door.statistics import Interval, PairedTest, paired_test, split_interval
 
-NOISE_METHODS: dict[str, str] = {
+NOISE_METHODS: Mapping[str, str] = MappingProxyType({
     "j48": "J48, hard features",
     "hard": "door.pl, hard features",
     "soft": "door.pl, box_sigma = sigma",
-}
+})
 EPSILON = 1e-15
 
 __all__ = ["NOISE_METHODS", "NoiseResult", "format_noise_report", "run_noise_experiment",
@@ -117,7 +118,7 @@ class NoiseResult:
         return rows
 
     def to_dict(self) -> dict[str, object]:
-        return {"seed": self.seed, "sigmas": self.sigmas, "methods": NOISE_METHODS,
+        return {"seed": self.seed, "sigmas": self.sigmas, "methods": dict(NOISE_METHODS),
                 "log_loss_clip": EPSILON, "rows": self.rows(),
                 "soft_against_hard_action": {str(s): self.soft_against_hard(s).to_dict()
                                              for s in self.sigmas}}

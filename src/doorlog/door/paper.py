@@ -13,7 +13,9 @@ paper's hard background rules, our ``door_paper.pl``.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 
 SOURCE = ("B. Moldovan, L. Antanas, M. Hoffmann: Opening Doors: An Initial SRL Approach "
           "(KU Leuven), Tables 2 and 3")
@@ -31,24 +33,25 @@ class PaperFigure:
     percent: float
 
 
-PAPER_FIGURES: dict[str, dict[str, PaperFigure]] = {
-    "action": {
+PAPER_FIGURES: Mapping[str, Mapping[str, PaperFigure]] = MappingProxyType({
+    "action": MappingProxyType({
         "random": PaperFigure(8.6, 28.67),
         "majority": PaperFigure(9.2, 30.67),
         "j48": PaperFigure(21.4, 71.33),
         "relational": PaperFigure(23.6, 78.67),
-    },
-    "action_point": {
+    }),
+    "action_point": MappingProxyType({
         "random": PaperFigure(16.0, 53.33),
         "majority": PaperFigure(21.2, 70.67),
         "j48": PaperFigure(22.6, 75.33),
         "relational": PaperFigure(23.0, 76.67),
-    },
-}
+    }),
+})
 """By task and the paper's method (Weka's J48; "relational" is ProbLog's LFI)."""
 
-PAPER_METHOD: dict[str, str] = {"random": "random", "majority": "majority", "j48": "j48",
-                                "door_paper": "relational", "door": "relational"}
+PAPER_METHOD: Mapping[str, str] = MappingProxyType({
+    "random": "random", "majority": "majority", "j48": "j48", "door_paper": "relational",
+    "door": "relational"})
 """Our method -> the paper's row it is shown beside (both theories beside its one)."""
 
 
@@ -62,4 +65,4 @@ def to_dict() -> dict[str, object]:
     return {"source": SOURCE, "splits": SPLITS, "test_doors_per_split": TEST_DOORS_PER_SPLIT,
             "figures": {task: {m: {"avg_success": f.avg_success, "percent": f.percent}
                                for m, f in rows.items()} for task, rows in PAPER_FIGURES.items()},
-            "shown_beside": PAPER_METHOD}
+            "shown_beside": dict(PAPER_METHOD)}

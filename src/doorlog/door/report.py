@@ -13,6 +13,7 @@ from __future__ import annotations
 import pathlib
 from collections.abc import Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 
@@ -29,10 +30,10 @@ from doorlog.door.experiment import (
 from doorlog.door.plotting import file_pyplot, save_figure
 from doorlog.door.statistics import PAIRED_TEST
 
-TITLES = {"action": "Table 2. Action recognition",
-          "action_point": "Table 3. Action-point recognition"}
+TITLES = MappingProxyType({"action": "Table 2. Action recognition",
+                          "action_point": "Table 3. Action-point recognition"})
 
-BASELINE_NAMES = {"j48": "J48", "majority": "majority"}
+BASELINE_NAMES = MappingProxyType({"j48": "J48", "majority": "majority"})
 
 
 def format_table(result: ExperimentResult, task: str) -> str:

@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 import sys
 from collections.abc import Callable, Iterator
+from types import MappingProxyType
 
 from doorlog.errors import ArithmeticError, CallModeError, Location
 from doorlog.grounding.unify import Bindings, unify
@@ -288,7 +289,7 @@ def _comparison(operator: str) -> Callable[[tuple[Term_, ...], Term], Iterator[B
     return compare_numbers
 
 
-ARITHMETIC_BUILTINS = {("is", 2): is_builtin} | {
+ARITHMETIC_BUILTINS = MappingProxyType({("is", 2): is_builtin} | {
     (operator, 2): _comparison(operator) for operator in _COMPARISONS
-}
-"""The arithmetic builtins, merged into ``builtins.BUILTINS``."""
+})
+"""The arithmetic builtins, registered in ``builtins.BUILTINS``."""

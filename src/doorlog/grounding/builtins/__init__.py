@@ -19,7 +19,8 @@ standard order keep them apart.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, KeysView, Mapping, Sequence
+from types import MappingProxyType
 
 from doorlog.errors import CallModeError, InvalidArgumentType, Location
 from doorlog.grounding.clausedb import ClauseDB
@@ -38,24 +39,29 @@ from doorlog.terms import (
 
 Args = tuple[Term_, ...]
 Builtin = Callable[[Args, Term], Iterable[Bindings]]
-BUILTINS: dict[tuple[str, int], Builtin] = {}
-CONTROL: dict[tuple[str, int], bool] = {
+_BUILTINS: dict[tuple[str, int], Builtin] = {}
+BUILTINS: Mapping[tuple[str, int], Builtin] = MappingProxyType(_BUILTINS)
+"""The registry, read-only: only ``builtin`` adds to it, as this package's modules
+are imported."""
+CONTROL: Mapping[tuple[str, int], bool] = MappingProxyType({
     (",", 2): False, (";", 2): False, ("true", 0): False, ("fail", 0): False,
     ("false", 0): False, ("->", 2): True, ("\\+", 1): True, ("not", 1): True,
     ("findall", 3): True, ("forall", 2): True, ("all", 3): True, ("all_or_none", 3): True,
     ("subquery", 2): True, ("subquery", 3): True, ("subquery", 5): True,
-    **{("try_call", arity): True for arity in range(1, 9)}}
+    **{("try_call", arity): True for arity in range(1, 9)}})
 """The control and meta predicates, which the engine runs itself, each with
 whether it tests instantiation: a negation, an if-then-else condition or a
 findall/3 goal with unbound variables answers otherwise than its instances."""
-INSTANTIATION_TESTS: set[tuple[str, int]] = set()
+_INSTANTIATION_TESTS: dict[tuple[str, int], None] = {}
+INSTANTIATION_TESTS: KeysView[tuple[str, int]] = _INSTANTIATION_TESTS.keys()
 """The builtins whose success depends on how instantiated their arguments are,
 not only on what they unify with (``var/1``, ``==/2``, ``\\=/2``, the standard
 order): see :mod:`doorlog.grounding.analysis`."""
 
 
-DATABASE_BUILTINS: dict[tuple[str, int], Callable[[ClauseDB, Args, Term],
-                                                  Iterable[Bindings]]] = {}
+_DATABASE_BUILTINS: dict[tuple[str, int], Callable[[ClauseDB, Args, Term],
+                                                   Iterable[Bindings]]] = {}
+DATABASE_BUILTINS = MappingProxyType(_DATABASE_BUILTINS)
 """Builtins that read the program itself (``clause/2``): ``f(db, args, goal)``."""
 
 
@@ -65,10 +71,10 @@ def builtin_for(goal: Term, db: ClauseDB) -> Builtin | None:
     (``ClauseDB.externs``), else None."""
     if not goal.quoted:
         signature = (goal.functor, len(goal.args))
-        found = BUILTINS.get(signature)
+        found = _BUILTINS.get(signature)
         if found is not None:
             return found
-        reading = DATABASE_BUILTINS.get(signature)
+        reading = _DATABASE_BUILTINS.get(signature)
         if reading is not None:
             return lambda args, goal: reading(db, args, goal)
     return db.externs.get(goal.key) if db.externs else None
@@ -78,7 +84,7 @@ def database_builtin(name: str, arity: int):
     """Register the decorated ``f(db, args, goal)`` as a builtin that reads the program."""
 
     def register(function):
-        DATABASE_BUILTINS[(name, arity)] = function
+        _DATABASE_BUILTINS[(name, arity)] = function
         return function
 
     return register
@@ -102,9 +108,9 @@ def builtin(name: str, arity: int,
     """Register the decorated function as the builtin ``name/arity``."""
 
     def register(function: Builtin) -> Builtin:
-        BUILTINS[(name, arity)] = function
+        _BUILTINS[(name, arity)] = function
         if tests_instantiation:
-            INSTANTIATION_TESTS.add((name, arity))
+            _INSTANTIATION_TESTS[(name, arity)] = None
         return function
 
     return register

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Iterator
+from types import MappingProxyType
 
 from doorlog.errors import CallModeError
 from doorlog.grounding.builtins import Args, check_mode, database_builtin, unified
@@ -102,8 +103,8 @@ def retractall(db: ClauseDB, args: Args, goal: Term) -> Iterator[Bindings]:
     yield {}
 
 
-ASSERT = {("assertz", 1): assertz, ("asserta", 1): assertz, ("retract", 1): retract,
-          ("retractall", 1): retractall}
+ASSERT = MappingProxyType({("assertz", 1): assertz, ("asserta", 1): assertz,
+                           ("retract", 1): retract, ("retractall", 1): retractall})
 """library(assert)'s predicates, which ``install_assert`` gives a program."""
 
 

@@ -6,7 +6,6 @@ from collections.abc import Iterator
 
 from doorlog.grounding import arithmetic
 from doorlog.grounding.builtins import (
-    BUILTINS,
     Args,
     builtin,
     check_mode,
@@ -61,4 +60,5 @@ def plus(args: Args, goal: Term) -> Iterator[Bindings]:
 
 
 
-BUILTINS.update(arithmetic.ARITHMETIC_BUILTINS)  # is/2 and =:= =\\= < > =< >=
+for (_name, _arity), _function in arithmetic.ARITHMETIC_BUILTINS.items():
+    builtin(_name, _arity)(_function)  # is/2 and =:= =\\= < > =< >=

@@ -19,8 +19,9 @@ giving strings: ``string/1``, ``string_concat/3``, ``string_length/2``,
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
+from types import MappingProxyType
 
 from doorlog.grounding.builtins import (
     Args,
@@ -129,7 +130,7 @@ def number_string(args: Args, goal: Term) -> Iterator[Bindings]:
     return unified((text, String(str(number))))
 
 
-PREDICATES: dict[tuple[str, int], Builtin] = {
+PREDICATES: Mapping[tuple[str, int], Builtin] = MappingProxyType({
     ("concat", 2): concat,
     ("join", 3): join,
     ("str2lst", 2): str2lst,
@@ -148,6 +149,6 @@ PREDICATES: dict[tuple[str, int], Builtin] = {
     ("string_lower", 2): lambda args, goal: case_text(args, goal, String, str.lower),
     ("string_upper", 2): lambda args, goal: case_text(args, goal, String, str.upper),
     ("split_string", 4): split_string,
-}
+})
 """The library's predicates, installed as externs; ``string/1`` and
 ``term_string/2`` answer otherwise for a variable than for its instances."""
