@@ -25,7 +25,7 @@ from doorlog.door.noise import (
     marginals_of,
     perturb,
 )
-from doorlog.door.soft import soft_answers, virtual_evidence_program
+from doorlog.door.soft import hard_answers, soft_answers, virtual_evidence_program
 from doorlog.program import Program
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -159,6 +159,25 @@ def test_virtual_evidence_matches_brute_force_marginalisation_on_a_small_theory(
     # The lever's point given the MAP action (down) is its own CPT: 0.6 left.
     assert ACTIONS[answers.action[0]] == "down"
     assert answers.point_given_action[0][2] == pytest.approx(0.6, abs=1e-12)
+
+
+def test_the_answers_follow_the_batchs_queries_whatever_their_order():
+    """soft_answers and hard_answers find the action and point columns among the
+    batch's queries (a batch asking for the points first answers the same)."""
+    likelihood = small_likelihood()[None]
+    program = Program.from_string(SMALL)
+    usual, reordered = (BatchQuery(program, queries, FEATURE_ATOMS + ACTION_ATOMS, "ddnnf")
+                        for queries in (ACTION_ATOMS + POINT_ATOMS, POINT_ATOMS + ACTION_ATOMS))
+    codes = COMBINATIONS[[int(likelihood[0].argmax())]]
+    for answer in (lambda b: soft_answers(b, likelihood, hard=None),
+                   lambda b: hard_answers(b, codes, str)):
+        first, second = answer(usual), answer(reordered)
+        for name in ("action", "action_proba", "point", "point_given_action",
+                     "point_marginal"):
+            assert np.allclose(getattr(first, name), getattr(second, name), atol=1e-12), name
+    empty = soft_answers(usual, np.zeros((0, len(COMBINATIONS))), hard=None)
+    assert empty.action_proba.shape == (0, len(ACTIONS))
+    assert empty.point_given_action.shape == (0, len(POINT_ATOMS))
 
 
 def test_no_noise_gives_exactly_todays_answers(learnt_door):

@@ -31,7 +31,7 @@ from doorlog.door.data import ACTION_POINTS, ACTIONS
 from doorlog.door.features import FEATURE_VALUES, FEATURES
 from doorlog.door.noise import COMBINATIONS
 from doorlog.door.remedies import make_possible
-from doorlog.door.supports import one_hot
+from doorlog.door.supports import ACTION_ATOMS, POINT_ATOMS, one_hot
 
 __all__ = ["SoftJoint", "concatenated", "expected_rows", "hard_answers", "soft_answers",
            "virtual_evidence_program"]
@@ -45,11 +45,12 @@ class SoftJoint:
         self.support = np.flatnonzero(likelihood.any(axis=0))
         rows = [evidence(COMBINATIONS[c]) | one_hot("action", ACTIONS, a)
                 for c in self.support for a in ACTIONS]
-        joint = batch.joint_probabilities(rows) if rows else np.zeros((0, 14))
-        joint = joint.reshape(len(self.support), len(ACTIONS), -1)
+        width = 1 + len(batch.queries)   # P(evidence), then P(query, evidence) per query
+        joint = batch.joint_probabilities(rows) if rows else np.zeros((0, width))
+        joint = joint.reshape(len(self.support), len(ACTIONS), width)
         self.action = joint[:, :, 0]
         """(combinations, actions): P(c, a)."""
-        self.point = joint[:, :, 1 + len(ACTIONS):]
+        self.point = joint[:, :, [1 + i for i in query_columns(batch, POINT_ATOMS)]]
         """(combinations, actions, points): P(point, c, a)."""
 
     def weigh(self, likelihood: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -63,14 +64,23 @@ def hard_answers(batch: BatchQuery, codes: np.ndarray, describe) -> Answers:
     """The answers for distinct rows of feature codes, observed as they are (the
     remedy unobserves the features that make a row impossible)."""
     rows, dropped, answers = make_possible(batch, [evidence(row) for row in codes], describe)
-    actions = answers[:, :len(ACTIONS)]
+    action_columns = query_columns(batch, ACTION_ATOMS)
+    point_columns = query_columns(batch, POINT_ATOMS)
+    actions = answers[:, action_columns]
     best = first_best(actions)
     given = [row | one_hot("action", ACTIONS, ACTIONS[b])
              for row, b in zip(rows, best, strict=True)]
-    points = (batch.probabilities(given)[:, len(ACTIONS):] if given
+    points = (batch.probabilities(given)[:, point_columns] if given
               else np.zeros((0, len(ACTION_POINTS))))
-    return Answers(best, actions, first_best(points), points, answers[:, len(ACTIONS):],
+    return Answers(best, actions, first_best(points), points, answers[:, point_columns],
                    dropped)
+
+
+def query_columns(batch: BatchQuery, atoms: tuple[str, ...]) -> list[int]:
+    """Where each of ``atoms`` is among the batch's queries (the answers' columns
+    follow the batch, whatever order it was built in)."""
+    position = {str(query): i for i, query in enumerate(batch.queries)}
+    return [position[atom] for atom in atoms]
 
 
 def soft_answers(batch: BatchQuery, likelihood: np.ndarray, hard) -> Answers:
