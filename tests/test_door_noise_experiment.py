@@ -47,3 +47,25 @@ def test_noise_changes_answers_and_scores_are_proper(result):
     report = format_noise_report(result)
     assert all(label in report for label in NOISE_METHODS.values())
     assert json.loads(json.dumps(result.to_dict()))["sigmas"] == [0, 0.1]
+
+
+@pytest.mark.parametrize("text,expected", [("0,0.1", [0.0, 0.1]), (" 0.05 , 12", [0.05, 12.0])])
+def test_noise_sigmas_follow_the_rule_every_sigma_follows(text, expected):
+    """``--noise`` takes what BoxSigma.parse takes (any finite fraction >= 0)."""
+    from doorlog.door.experiment_command import _sigmas
+
+    assert _sigmas(text) == expected
+
+
+@pytest.mark.parametrize("text,message", [
+    ("0,-0.1", "must be a number >= 0, got -0.1"), ("nan", "must be a number >= 0, got nan"),
+    ("inf", "must be a number >= 0"), ("0,,0.1", "expected a number"),
+    ("3px", "a fraction of the box size, not pixels")])
+def test_a_bad_noise_sigma_is_a_usage_error_naming_it(text, message):
+    import argparse
+
+    from doorlog.door.experiment_command import _sigmas
+
+    with pytest.raises(argparse.ArgumentTypeError, match=message) as caught:
+        _sigmas(text)
+    assert str(caught.value).startswith("sigma: ")

@@ -88,13 +88,20 @@ def experiment_command(args: argparse.Namespace) -> int:
 
 
 def _sigmas(text: str) -> list[float]:
-    try:
-        values = [float(part) for part in text.split(",")]
-    except ValueError:
-        values = []
-    if not values or any(not 0 <= v < 10 for v in values):
-        raise argparse.ArgumentTypeError(f"expected comma-separated sigmas >= 0 (fractions "
-                                         f"of the box size), got {text!r}")
+    """``--noise``: comma-separated sigmas, each a fraction of the box size, under the
+    one rule ``BoxSigma.parse`` applies to every sigma (a finite number >= 0)."""
+    from doorlog.door.noise import BadSigma, BoxSigma
+
+    values = []
+    for part in text.split(","):
+        try:
+            sigma = BoxSigma.parse(part, "sigma")
+        except BadSigma as error:
+            raise argparse.ArgumentTypeError(error.base_message) from None
+        if sigma.pixels:
+            raise argparse.ArgumentTypeError(f"sigma: a fraction of the box size, not "
+                                             f"pixels, got {part.strip()!r}")
+        values.append(sigma.values[0])
     return values
 
 
