@@ -41,9 +41,10 @@ from bench_inference import DEFAULT_PROBLOG, Run, measure, parse_problog  # noqa
 
 from doorlog.door.counting import TIE_TOLERANCE  # noqa: E402
 from doorlog.door.data import ACTION_POINTS, ACTIONS, load_doors  # noqa: E402
-from doorlog.door.model import DoorModel, theory_path  # noqa: E402
+from doorlog.door.model import DoorModel  # noqa: E402
 from doorlog.door.splits import random_splits  # noqa: E402
 from doorlog.door.supports import evidence_atoms  # noqa: E402
+from doorlog.door.theories import theory_path  # noqa: E402
 from doorlog.errors import DoorlogError  # noqa: E402
 from doorlog.grounding.arithmetic import evaluate  # noqa: E402
 from doorlog.grounding.clausedb import ClauseDB, is_learnable  # noqa: E402

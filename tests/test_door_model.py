@@ -12,8 +12,9 @@ import pytest
 
 from doorlog.door.data import ACTIONS, Door, load_doors
 from doorlog.door.features import discretise
-from doorlog.door.model import DoorModel, TheoryNotFound, theory_path
+from doorlog.door.model import DoorModel
 from doorlog.door.remedies import make_possible, smooth, soft_rule_counts
+from doorlog.door.theories import TheoryNotFound, theory_path
 from doorlog.errors import DoorlogError
 from doorlog.lfi.parameters import find_parameters, learnt_text
 from doorlog.program import Program

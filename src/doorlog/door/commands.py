@@ -161,7 +161,8 @@ def load_model(name: str, thresholds: Thresholds | None) -> DoorModel:
     (see :func:`doorlog.door.cache.learnt_theory`)."""
     from doorlog.door.cache import learnt_theory
     from doorlog.door.data import shipped_doors
-    from doorlog.door.model import DoorModel, TheoryNotFound, is_theory_file, theory_path
+    from doorlog.door.model import DoorModel
+    from doorlog.door.theories import TheoryNotFound, is_theory_file, theory_path
 
     path = pathlib.Path(name)
     if path.is_file() and not is_theory_file(path):

@@ -40,7 +40,7 @@ from doorlog.door import paper
 from doorlog.door.baselines import MajorityClassifier, expected_random_accuracy
 from doorlog.door.data import ACTION_POINTS, ACTIONS, CLASSES, TASKS, Door, DoorTable
 from doorlog.door.features import FEATURE_VALUES, Thresholds, discretise
-from doorlog.door.model import DoorModel, TheoryCache, theory_path
+from doorlog.door.model import DoorModel
 from doorlog.door.splits import ExperimentError, Split, describe, random_splits
 from doorlog.door.statistics import (
     PAIRED_TEST,
@@ -49,6 +49,7 @@ from doorlog.door.statistics import (
     paired_test,
     split_interval,
 )
+from doorlog.door.theories import TheoryCache, theory_path
 from doorlog.door.tree import DecisionTree
 from doorlog.lfi.parameters import find_parameters
 from doorlog.program import Program

@@ -30,8 +30,7 @@ import json
 import numbers
 import pathlib
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
-from importlib import resources
+from dataclasses import replace
 
 import numpy as np
 
@@ -46,7 +45,6 @@ from doorlog.door.data import ACTION_POINTS, ACTIONS
 from doorlog.door.estimator import Estimator, InvalidParameter, not_fitted
 from doorlog.door.explain import Explanation, explain
 from doorlog.door.features import (
-    FEATURES,
     Thresholds,
     ThresholdsError,
     feature_codes,
@@ -70,25 +68,18 @@ from doorlog.door.supports import (
     ACTION_ATOMS,
     FEATURE_ATOMS,
     POINT_ATOMS,
-    LearntCounts,
     parameter_values,
 )
+from doorlog.door.theories import CompiledTheory, TheoryCache, model_batch, theory_path
 from doorlog.errors import DoorlogError, InvalidFileError
 from doorlog.kc.circuit import compilers
 from doorlog.lfi import Example, LearnResult, learn
 from doorlog.lfi.parameters import Parameter, find_parameters, learnt_text
 from doorlog.parser import parse_term
-from doorlog.program import Program
-
-THEORIES: tuple[str, ...] = ("door", "door_paper")
-"""The theories shipped with the package, by name (``door`` is the default)."""
 
 THRESHOLDS_TAG = "% doorlog-thresholds: "
 """A learnt model file names the discretiser thresholds it was learnt with."""
 
-
-DOOR_PREDICATES: tuple[str, ...] = ("action", "action_point", *FEATURES)
-"""What a door model defines (each with arity 1): the labels and the features."""
 
 KNOWLEDGE = "ddnnf"
 """The door model's compiler.  Both are exact and learn the same model, but the
@@ -109,45 +100,8 @@ POINT_PROBABILITIES = ("marginal", "given_action")
 """``predict_proba``'s two readings of P(action point): see ``DoorModel.predict_proba``."""
 
 
-class TheoryNotFound(DoorlogError):
-    """A theory that is neither a readable file nor a shipped theory's name."""
-
-
-class NotADoorModel(DoorlogError):
-    """A program that does not define the door model's predicates."""
-
-
 class DoorModelError(DoorlogError):
     """A door model asked for what it cannot give (no training doors, no counts)."""
-
-
-def theory_path(theory: str | pathlib.Path) -> pathlib.Path:
-    """The file of a theory given as a path, or as a shipped name (``door``,
-    ``door_paper``, ``door.pl``, ``theories/door.pl``) when no such file exists.
-
-    Shipped theories live inside the package, so an installed doorlog finds
-    them from any working directory.
-    """
-    path = pathlib.Path(theory)
-    if path.is_file():
-        return path
-    name = path.name[:-3] if path.name.endswith(".pl") else path.name
-    if name in THEORIES:
-        return pathlib.Path(str(resources.files("doorlog") / "theories" / f"{name}.pl"))
-    raise TheoryNotFound(f"no theory file {theory} (shipped theories: {', '.join(THEORIES)})")
-
-
-def is_theory_file(path: pathlib.Path) -> bool:
-    """Whether the file is a theory to learn (it has ``t(...)`` parameters), not a
-    learnt model."""
-    return bool(find_parameters(Program.from_file(path).db)[0])
-
-
-def check_door_model(program: Program, name: str) -> None:
-    """Raise NotADoorModel unless ``program`` defines every DOOR_PREDICATES/1."""
-    for predicate in DOOR_PREDICATES:
-        if (predicate, 1) not in program.db:
-            raise NotADoorModel(f"{name} is not a door model: it defines no {predicate}/1")
 
 
 class DoorModel(Estimator):
@@ -250,8 +204,8 @@ class DoorModel(Estimator):
                                    len(first))
         return self
 
-    def _learn(self, theory: _Theory, examples: list[dict[str, bool]], counts: np.ndarray,
-               describe) -> tuple[LearnResult, list[Parameter]]:
+    def _learn(self, theory: CompiledTheory, examples: list[dict[str, bool]],
+               counts: np.ndarray, describe) -> tuple[LearnResult, list[Parameter]]:
         """EM on the weighted distinct rows, then the smoothing (and the unsmoothed
         model kept for :meth:`impossible_unsmoothed`)."""
         result = learn(theory.program, weighted_examples(examples, counts, describe),
@@ -323,7 +277,7 @@ class DoorModel(Estimator):
             raise InvalidFileError(f"Cannot read model file {path}: {error}") from None
         model = cls(theory=str(path), thresholds=thresholds)
         model._fitted(text, thresholds or _embedded_thresholds(text),
-                      _model_batch(text, str(path), model.knowledge), None)
+                      model_batch(text, str(path), model.knowledge), None)
         model.weights_, model.n_iter_, model.summary_ = {}, 0, None
         return model
 
@@ -348,7 +302,7 @@ class DoorModel(Estimator):
     def _predictor(self) -> BatchQuery:
         self._check_fitted()
         if getattr(self, "_batch", None) is None:
-            self._batch = _model_batch(self.program_text_, "<unpickled door model>",
+            self._batch = model_batch(self.program_text_, "<unpickled door model>",
                                        self.knowledge)
         return self._batch
 
@@ -505,64 +459,3 @@ def _embedded_thresholds(text: str) -> Thresholds:
                 raise InvalidFileError(f"Bad thresholds line in the model file: {error}") \
                     from None
     return Thresholds()
-
-
-def _model_batch(text: str, name: str, knowledge: str) -> BatchQuery:
-    """The prediction batch of a learnt program's text."""
-    program = Program.from_string(text, name=name)
-    check_door_model(program, name)
-    return _predict_batch(program, knowledge)
-
-
-# --- the theories, compiled once per process -------------------------------------------
-
-@dataclass(frozen=True)
-class _Theory:
-    """A theory, parsed, and its queries ground and compiled at EM's start
-    values.  They do not depend on the doors, so a :class:`TheoryCache` builds
-    them once per theory, and a fit reweights them instead of parsing,
-    grounding and compiling its learnt and smoothed programs."""
-
-    program: Program
-    counts: LearntCounts
-    """The training-door check; reweighted, the learnt model's supports."""
-    predict: BatchQuery
-    """Reweighted, the smoothed model's predictions."""
-
-
-class TheoryCache:
-    """Theories ground and compiled, by (theory text, seed, knowledge compiler).
-
-    A :class:`DoorModel` given none makes its own at ``fit``; models given one
-    (the splits of an experiment) build each theory once between them.  Its
-    theories are never changed after they are built, so copies of a model
-    (scikit-learn's ``clone``) share the cache, and a pickled model carries
-    an empty one.
-    """
-
-    def __init__(self) -> None:
-        self._theories: dict[tuple[str, int, str], _Theory] = {}
-
-    def theory(self, path: pathlib.Path, source: str, seed: int, knowledge: str) -> _Theory:
-        key = (source, seed, knowledge)
-        if key not in self._theories:
-            program = Program.from_file(path)
-            parameters = list(find_parameters(program.db, seed)[0].values())
-            counts = LearntCounts(source, parameters, knowledge)
-            self._theories[key] = _Theory(program, counts, _predict_batch(
-                program, knowledge, counts.batch.circuit.order, parameter_values(parameters)))
-        return self._theories[key]
-
-    def __deepcopy__(self, memo) -> TheoryCache:
-        return self
-
-    def __getstate__(self) -> dict:
-        return {"_theories": {}}
-
-
-def _predict_batch(program: Program, knowledge: str, prefer: str | None = None,
-                   learnable: Mapping[int, float] | None = None) -> BatchQuery:
-    """P(action), P(action point) given the features and, optionally, the action."""
-    return BatchQuery(program, ACTION_ATOMS + POINT_ATOMS, FEATURE_ATOMS + ACTION_ATOMS,
-                      knowledge, prefer, learnable)
-

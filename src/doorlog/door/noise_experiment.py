@@ -32,10 +32,11 @@ import numpy as np
 from doorlog.door.data import CLASSES, TASKS, Door, DoorTable
 from doorlog.door.experiment import tree_answers
 from doorlog.door.features import Thresholds
-from doorlog.door.model import DoorModel, TheoryCache
+from doorlog.door.model import DoorModel
 from doorlog.door.noise import perturb
 from doorlog.door.splits import Split
 from doorlog.door.statistics import Interval, PairedTest, paired_test, split_interval
+from doorlog.door.theories import TheoryCache
 
 NOISE_METHODS: Mapping[str, str] = MappingProxyType({
     "j48": "J48, hard features",
