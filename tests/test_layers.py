@@ -68,12 +68,20 @@ def module_name(path: pathlib.Path, src: pathlib.Path = SRC) -> str:
     return ".".join(parts)
 
 
-def imported(path: pathlib.Path, src: pathlib.Path = SRC) -> list[str]:
-    """Every module a source file imports, relative imports resolved."""
+def imported(path: pathlib.Path, src: pathlib.Path = SRC, runtime: bool = False) -> list[str]:
+    """Every module a source file imports, relative imports resolved (with
+    ``runtime``, not those under ``if TYPE_CHECKING:``, which never run)."""
     name = module_name(path, src)
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
     found = []
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    if runtime:
+        for node in ast.walk(tree):
+            for field in ("body", "orelse"):
+                block = getattr(node, field, None)
+                if isinstance(block, list):
+                    setattr(node, field, [n for n in block if not _type_checking(n)])
+    for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             found += [alias.name for alias in node.names]
         elif isinstance(node, ast.ImportFrom):
@@ -85,6 +93,11 @@ def imported(path: pathlib.Path, src: pathlib.Path = SRC) -> list[str]:
             found += [f"{base}.{alias.name}" for alias in node.names
                       if _is_module(src, f"{base}.{alias.name}")]
     return found
+
+
+def _type_checking(node: ast.AST) -> bool:
+    return isinstance(node, ast.If) and ast.unparse(node.test) in ("TYPE_CHECKING",
+                                                                   "typing.TYPE_CHECKING")
 
 
 def _is_module(src: pathlib.Path, name: str) -> bool:
@@ -150,10 +163,12 @@ def test_a_lower_layer_importing_a_higher_one_is_found(tmp_path: pathlib.Path) -
 
 def import_cycles(prefixes: tuple[str, ...], src: pathlib.Path = SRC) -> list[list[str]]:
     """The import cycles among the modules under ``prefixes`` (lazy imports
-    included), each as the list of modules around it."""
+    included; imports for type checking only, which never run, left out), each
+    as the list of modules around it."""
     modules = {module_name(p, src): p for p in sorted((src / "doorlog").rglob("*.py"))}
     mine = {m for m in modules if m.startswith(prefixes)}
-    graph = {m: {t for t in imported(modules[m], src) if t in mine and t != m} for m in mine}
+    graph = {m: {t for t in imported(modules[m], src, runtime=True) if t in mine and t != m}
+             for m in mine}
     cycles, done = [], set()
 
     def visit(module: str, path: list[str]) -> None:
@@ -182,5 +197,8 @@ def test_an_import_cycle_is_found(tmp_path: pathlib.Path) -> None:
     (door / "__init__.py").write_text("")
     (door / "a.py").write_text("from doorlog.door.b import f\n")
     (door / "b.py").write_text("def f():\n    from doorlog.door import a\n")
+    (door / "c.py").write_text("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n"
+                               "    from doorlog.door.d import D\n")
+    (door / "d.py").write_text("from doorlog.door.c import C\n")
     assert import_cycles(("doorlog.door",), tmp_path) == [
         ["doorlog.door.a", "doorlog.door.b", "doorlog.door.a"]]

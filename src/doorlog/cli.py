@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from contextlib import contextmanager
 
 from doorlog.compilation.portfolio import DEFAULT_PORTFOLIO, NODE_BUDGET
@@ -191,7 +191,8 @@ class _Version(argparse.Action):
     """``--version``, read from the installed package only when asked for (reading
     package metadata costs start-up time every command would pay)."""
 
-    def __call__(self, parser, namespace, values, option_string=None):
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                 values: object, option_string: str | None = None) -> None:
         from importlib.metadata import PackageNotFoundError, version
 
         try:
@@ -244,7 +245,8 @@ class CommandLine:
         """A new subcommand; set its ``run`` with ``set_defaults(run=...)``."""
         return self._commands.add_parser(name, help=help)
 
-    def add_learn_format(self, suffix: str, run, help: str) -> argparse._ArgumentGroup:
+    def add_learn_format(self, suffix: str, run: Callable[[argparse.Namespace], int],
+                         help: str) -> argparse._ArgumentGroup:
         """``doorlog learn MODEL EXAMPLES`` with EXAMPLES ending in ``suffix`` calls
         ``run(args)``; options of this format go into the group returned."""
         self._learn.get_default("learn_formats")[suffix.lower()] = run
@@ -392,7 +394,7 @@ def _time_limit(seconds: float | None):
         return
     import signal
 
-    def expire(signum, frame):
+    def expire(signum: int, frame: object) -> None:
         raise TimeLimitError(f"Timeout exceeded ({seconds:g} s)")
 
     previous = signal.signal(signal.SIGALRM, expire)

@@ -51,7 +51,12 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 from doorlog.errors import DoorlogError, ExternError
-from doorlog.grounding.builtins import check_arguments, testing_instantiation, unified
+from doorlog.grounding.builtins import (
+    Builtin,
+    check_arguments,
+    testing_instantiation,
+    unified,
+)
 from doorlog.grounding.unify import Bindings
 from doorlog.terms import (
     NIL,
@@ -150,7 +155,7 @@ Report = Callable[[Export, Exception, _Term], Exception]
 """How the loader turns an exception in a call into a located ``ExternError``."""
 
 
-def export_builtin(export: Export, report: Report):
+def export_builtin(export: Export, report: Report) -> Builtin:
     """The builtin ``f(args, goal)`` that calls ``export``'s function.
 
     The function runs, and its results are converted, before any solution is
@@ -293,11 +298,11 @@ class _TermType(type):
     """``Term(functor, *args)`` builds a doorlog term; ``isinstance(x, Term)`` holds
     for every doorlog term, as every ProbLog term is a ``Term``."""
 
-    def __call__(cls, functor, *args, **_ignored):
+    def __call__(cls, functor: object, *args: object, **_ignored: object) -> _Term:
         name = atom_named(str(functor))
         return _Term(name.functor, tuple(map(python_term, args)), name.quoted)
 
-    def __instancecheck__(cls, instance) -> bool:
+    def __instancecheck__(cls, instance: object) -> bool:
         return type(instance) in (_Term, Var, Number, String)
 
 
@@ -306,13 +311,13 @@ class Term(metaclass=_TermType):
 
 
 class _ConstantType(type):
-    def __call__(cls, value, **_ignored):
+    def __call__(cls, value: object, **_ignored: object) -> Term_:
         if isinstance(value, str):
             return String(value[1:-1] if len(value) >= 2 and value[0] == value[-1] == '"'
                           else value)
         return python_term(value)
 
-    def __instancecheck__(cls, instance) -> bool:
+    def __instancecheck__(cls, instance: object) -> bool:
         return type(instance) in (Number, String)
 
 

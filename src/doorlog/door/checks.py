@@ -9,7 +9,7 @@ failing row, named by the input's :class:`~doorlog.door.rows.RowNames`.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -51,7 +51,7 @@ class TableChecks:
         self.n, self.names = n, names
         self._failures: list[tuple[np.ndarray, object]] = []
 
-    def fail(self, bad: np.ndarray, describe) -> None:
+    def fail(self, bad: np.ndarray, describe: Callable[[int], DataError]) -> None:
         """Record a check: ``bad`` flags rows, ``describe(i)`` gives row i's error."""
         if bad.any():
             self._failures.append((bad, describe))

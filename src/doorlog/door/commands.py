@@ -14,7 +14,8 @@ import argparse
 import json
 import pathlib
 import sys
-from typing import TYPE_CHECKING
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Protocol
 
 from doorlog.door.experiment_command import add_experiment_command
 from doorlog.door.options import noise_option, thresholds_option
@@ -26,7 +27,18 @@ if TYPE_CHECKING:
     from doorlog.door.model import DoorAnswers, DoorModel
 
 
-def register(cli) -> None:
+class CommandLine(Protocol):
+    """What the door commands need of ``doorlog.cli.CommandLine``: the door
+    application never imports the engine's command line, which hands itself over
+    through the ``doorlog.applications`` hook."""
+
+    def add_command(self, name: str, help: str) -> argparse.ArgumentParser: ...
+
+    def add_learn_format(self, suffix: str, run: Callable[[argparse.Namespace], int],
+                         help: str) -> argparse._ArgumentGroup: ...
+
+
+def register(cli: CommandLine) -> None:
     """Add the door commands to ``doorlog`` (``cli`` is a ``doorlog.cli.CommandLine``)."""
     learn = cli.add_learn_format(".csv", learn_csv_command, "a doors CSV (columns of "
                                  "data/doors.csv), discretised; the model may be a theory "

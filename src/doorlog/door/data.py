@@ -257,7 +257,7 @@ class _Column(Sequence):
     def __len__(self) -> int:
         return len(self.rows)
 
-    def __getitem__(self, i):
+    def __getitem__(self, i: int | slice) -> str | list[str]:  # type: ignore[override]
         if isinstance(i, slice):
             return [row[self.index] for row in self.rows[i]]
         return self.rows[i][self.index]

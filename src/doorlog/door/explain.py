@@ -36,6 +36,7 @@ import math
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -47,6 +48,13 @@ from doorlog.door.noise import COMBINATIONS, marginals_of
 from doorlog.door.supports import ACTION_ATOMS, FEATURE_ATOMS, POINT_ATOMS, atom_text, one_hot
 from doorlog.program import Program
 from doorlog.terms import is_ground
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+    from doorlog.door.answers import DoorAnswers
+    from doorlog.door.data import DoorTable
+    from doorlog.door.model import DoorModel
 
 RULE_THRESHOLD = 0.5
 """A rule is listed as deciding when its body holds with at least this probability."""
@@ -141,7 +149,7 @@ class Explanation:
                 f"<th>P</th><th>weight for {a1} over {a2}</th></tr>{rows}</table>"
                 f"<p>action point {self.action_point}, by:</p><ul>{rules}</ul>")
 
-    def plot(self, axis=None):
+    def plot(self, axis: Axes | None = None) -> Axes:
         """A bar chart of the weights of evidence (needs matplotlib); returns the axis."""
         from doorlog.door.plotting import require_matplotlib
 
@@ -156,7 +164,8 @@ class Explanation:
         return axis
 
 
-def explain(model, table, likelihood: np.ndarray | None, answers) -> list[Explanation]:
+def explain(model: DoorModel, table: DoorTable, likelihood: np.ndarray | None,
+            answers: DoorAnswers) -> list[Explanation]:
     """The explanations of ``table``'s doors given their answers (``DoorAnswers``),
     with ``likelihood`` ``(n, 405)`` for noisy doors (None: no door is noisy)."""
     program = Program.from_string(model.program_text_)

@@ -41,7 +41,7 @@ def is_dataframe(value: object) -> bool:
     return all(hasattr(value, name) for name in ("columns", "index", "iloc"))
 
 
-def as_table(X, y=None, *, require_labels: bool,
+def as_table(X: object, y: object = None, *, require_labels: bool,
              min_inside: float = MIN_HANDLE_INSIDE) -> tuple[DoorTable, list[str] | None]:
     """The doors of ``X`` (labels from ``y`` when given), checked; and the
     DataFrame's column names, if ``X`` is one (scikit-learn's ``feature_names_in_``)."""

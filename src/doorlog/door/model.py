@@ -29,7 +29,7 @@ from __future__ import annotations
 import json
 import numbers
 import pathlib
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
 
 import numpy as np
@@ -148,7 +148,7 @@ class DoorModel(Estimator):
 
     # --- learning ----------------------------------------------------------------
 
-    def fit(self, X, y=None) -> DoorModel:
+    def fit(self, X: object, y: object = None) -> DoorModel:
         """Learn the theory's parameters from labelled doors, then smooth them.
 
         ``X`` the doors' boxes and ``y`` their labels, or ``X`` alone as rows
@@ -205,7 +205,8 @@ class DoorModel(Estimator):
         return self
 
     def _learn(self, theory: CompiledTheory, examples: list[dict[str, bool]],
-               counts: np.ndarray, describe) -> tuple[LearnResult, list[Parameter]]:
+               counts: np.ndarray, describe: Callable[[int], str]
+               ) -> tuple[LearnResult, list[Parameter]]:
         """EM on the weighted distinct rows, then the smoothing (and the unsmoothed
         model kept for :meth:`impossible_unsmoothed`)."""
         result = learn(theory.program, weighted_examples(examples, counts, describe),
@@ -252,7 +253,7 @@ class DoorModel(Estimator):
         elif hasattr(self, "feature_names_in_"):
             del self.feature_names_in_
 
-    def impossible_unsmoothed(self, X) -> list[bool]:
+    def impossible_unsmoothed(self, X: object) -> list[bool]:
         """Whether each door's features have probability 0 under the learnt
         parameters before smoothing (the doors that smoothing rescues)."""
         if getattr(self, "_learnt", None) is None:
@@ -308,7 +309,7 @@ class DoorModel(Estimator):
 
     # --- prediction --------------------------------------------------------------
 
-    def answer(self, X, box_sigma: object = None) -> DoorAnswers:
+    def answer(self, X: object, box_sigma: object = None) -> DoorAnswers:
         """Every door's MAP action, its MAP action point given that action, and the
         probabilities behind them (labels in ``X``, if any, are not looked at).
 
@@ -339,7 +340,7 @@ class DoorModel(Estimator):
                 hard_answers(batch, codes, lambda k: "a door's most probable features"))))
         return DoorAnswers(table.ids, rows, answers)
 
-    def explain(self, X, box_sigma: object = None) -> list[Explanation]:
+    def explain(self, X: object, box_sigma: object = None) -> list[Explanation]:
         """Each door's :class:`~doorlog.door.explain.Explanation` (features, handle
         kind, weights of evidence, the rules behind the action point);
         ``box_sigma`` as in :meth:`answer`."""
@@ -349,7 +350,7 @@ class DoorModel(Estimator):
         likelihood = self.feature_distribution(table, sigmas) if sigmas.any() else None
         return explain(self, table, likelihood, self.answer(table, box_sigma))
 
-    def feature_distribution(self, X, sigmas: np.ndarray | None = None) -> np.ndarray:
+    def feature_distribution(self, X: object, sigmas: np.ndarray | None = None) -> np.ndarray:
         """``(n, 405)``: each door's distribution over the feature combinations
         (:data:`~doorlog.door.noise.COMBINATIONS`) under the model's noise, or
         under ``sigmas`` ``(n, 8)`` pixels (:func:`~doorlog.door.noise.feature_distribution`,
@@ -360,17 +361,17 @@ class DoorModel(Estimator):
             sigmas = door_sigmas(table, NoiseModel.parse(self.box_sigma))
         return feature_distribution(table.boxes, sigmas, self.thresholds_, seed=self.seed or 0)
 
-    def predict_doors(self, X, box_sigma: object = None) -> list[Prediction]:
+    def predict_doors(self, X: object, box_sigma: object = None) -> list[Prediction]:
         """:meth:`answer`, as one :class:`Prediction` per door."""
         return self.answer(X, box_sigma).predictions()
 
-    def predict(self, X, box_sigma: object = None) -> np.ndarray:
+    def predict(self, X: object, box_sigma: object = None) -> np.ndarray:
         """``(n, 2)`` array: each door's MAP action, then its MAP action point given
         that action (the paper's protocol; the argmax of
         ``predict_proba(X, point="given_action")``); ``box_sigma`` as in :meth:`answer`."""
         return self.answer(X, box_sigma).labels()
 
-    def predict_proba(self, X, point: str = "marginal",
+    def predict_proba(self, X: object, point: str = "marginal",
                       box_sigma: object = None) -> list[np.ndarray]:
         """``[P(action), P(action point)]``, arrays of shape ``(n, 8)`` and ``(n, 5)``,
         columns in ``classes_`` order, as scikit-learn's ``MultiOutputClassifier``.
@@ -389,7 +390,8 @@ class DoorModel(Estimator):
         return [answers.action_proba[:, _sorted_order(ACTIONS)],
                 points[:, _sorted_order(ACTION_POINTS)]]
 
-    def score_tasks(self, X, y=None, box_sigma: object = None) -> dict[str, float]:
+    def score_tasks(self, X: object, y: object = None,
+                    box_sigma: object = None) -> dict[str, float]:
         """Accuracy of each task: ``{"action": ..., "action_point": ...}``."""
         table, _ = as_table(X, y, require_labels=True)
         predicted = self.answer(table, box_sigma).labels()
@@ -397,7 +399,7 @@ class DoorModel(Estimator):
                 "action_point": float(np.mean(predicted[:, 1]
                                               == np.array(table.points, object)))}
 
-    def score(self, X, y=None) -> float:
+    def score(self, X: object, y: object = None) -> float:
         """The mean of the two tasks' accuracies (scikit-learn's default score for
         ``cross_val_score`` and ``GridSearchCV``; see :meth:`score_tasks`)."""
         return float(np.mean(list(self.score_tasks(X, y).values())))
@@ -406,7 +408,7 @@ class DoorModel(Estimator):
 # --- small helpers ---------------------------------------------------------------
 
 def weighted_examples(rows: Sequence[Mapping[str, bool]], counts: np.ndarray,
-                       describe) -> list[Example]:
+                       describe: Callable[[int], str]) -> list[Example]:
     """One learning example per distinct door, weighted by how many doors it stands for."""
     atoms = {text: parse_term(text) for text in FEATURE_ATOMS + ACTION_ATOMS + POINT_ATOMS}
     return [Example(tuple((atoms[a], v) for a, v in row.items()), describe(k), float(counts[k]))

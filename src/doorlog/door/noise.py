@@ -35,6 +35,7 @@ import math
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -45,6 +46,9 @@ from doorlog.door.features import (
     feature_codes,
 )
 from doorlog.errors import DoorlogError
+
+if TYPE_CHECKING:
+    from doorlog.door.data import DoorTable
 
 SAMPLES = 4096
 """Monte Carlo draws per door (each combination's standard error <= 0.0078)."""
@@ -162,7 +166,7 @@ class NoiseModel:
                                 self.handle.in_pixels(boxes[:, 4:])])
 
 
-def door_sigmas(table, noise: NoiseModel) -> np.ndarray:
+def door_sigmas(table: DoorTable, noise: NoiseModel) -> np.ndarray:
     """``(n, 8)`` pixel sigmas of a :class:`~doorlog.door.data.DoorTable`'s doors:
     ``noise``, except where a door's own sigma column is filled in."""
     sigmas = noise.in_pixels(table.boxes)

@@ -23,6 +23,7 @@ leaf's 0 costs 34.5 nats rather than infinity.
 
 from __future__ import annotations
 
+import pathlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -186,7 +187,7 @@ def format_noise_report(result: NoiseResult) -> str:
             + "\n".join(tests) + "\n")
 
 
-def write_noise_plot(result: NoiseResult, path) -> None:
+def write_noise_plot(result: NoiseResult, path: str | pathlib.Path) -> None:
     """Accuracy (both tasks) and action log-loss against sigma, one line per method."""
     from doorlog.door.plotting import file_pyplot, save_figure
 

@@ -25,11 +25,12 @@
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import replace
 
 import numpy as np
 
+from doorlog.batch import BatchQuery
 from doorlog.door.features import FEATURES
 from doorlog.errors import DoorlogError
 from doorlog.lfi.parameters import Disjunction, Parameter
@@ -43,8 +44,9 @@ class ImpossibleDoor(DoorlogError):
     """A door the theory rules out even with no feature observed (its labels contradict it)."""
 
 
-def make_possible(batch, rows: Sequence[Mapping[str, bool]],
-                  describe=lambda i: f"rows[{i}]"):
+def make_possible(batch: BatchQuery, rows: Sequence[Mapping[str, bool | None]],
+                  describe: Callable[[int], str] = lambda i: f"rows[{i}]",
+                  ) -> tuple[list[dict[str, bool | None]], list[tuple[str, ...]], np.ndarray]:
     """Each row, with the fewest features unobserved (set to None) that give it a
     probability above 0.  Returns (rows, features dropped per row, the batch's
     probabilities for the returned rows).  ``describe(i)`` names row i in errors.
@@ -81,7 +83,9 @@ def _unobserve(row: Mapping[str, bool], features: Iterable[str]) -> dict[str, bo
             for atom, value in row.items()}
 
 
-def repair_training(batch, examples: list[dict[str, bool]], describe):
+def repair_training(batch: BatchQuery, examples: list[dict[str, bool]],
+                    describe: Callable[[int], str],
+                    ) -> tuple[list[dict[str, bool]], list[tuple[str, ...]]]:
     """Leave out the features that make a training door impossible under the
     theory (``batch`` has EM's start values, so only hard rules can close a
     door).  EM never makes a possible door impossible, so this check, before

@@ -18,7 +18,8 @@ from types import MappingProxyType
 import numpy as np
 
 from doorlog.door import paper
-from doorlog.door.data import ACTION_POINTS, ACTIONS
+from doorlog.door.answers import DoorAnswers
+from doorlog.door.data import ACTION_POINTS, ACTIONS, DoorTable
 from doorlog.door.experiment import (
     BASELINES,
     PLAIN_NAIVE_BAYES,
@@ -166,7 +167,7 @@ class LabelledAccuracy:
     confusion: dict[str, np.ndarray]
 
     @classmethod
-    def of(cls, table, answers) -> LabelledAccuracy | None:
+    def of(cls, table: DoorTable, answers: DoorAnswers) -> LabelledAccuracy | None:
         truth = {"action": table.actions, "action_point": table.points}
         predicted = {"action": answers.action, "action_point": answers.point}
         classes = {"action": ACTIONS, "action_point": ACTION_POINTS}

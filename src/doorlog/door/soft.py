@@ -20,6 +20,7 @@ reported), so the remedy is the same with and without noise.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from importlib import resources
 
 import numpy as np
@@ -60,7 +61,8 @@ class SoftJoint:
         return weights @ self.action, np.einsum("dc,cap->dap", weights, self.point)
 
 
-def hard_answers(batch: BatchQuery, codes: np.ndarray, describe) -> Answers:
+def hard_answers(batch: BatchQuery, codes: np.ndarray,
+                 describe: Callable[[int], str]) -> Answers:
     """The answers for distinct rows of feature codes, observed as they are (the
     remedy unobserves the features that make a row impossible)."""
     rows, dropped, answers = make_possible(batch, [evidence(row) for row in codes], describe)
@@ -83,7 +85,8 @@ def query_columns(batch: BatchQuery, atoms: tuple[str, ...]) -> list[int]:
     return [position[atom] for atom in atoms]
 
 
-def soft_answers(batch: BatchQuery, likelihood: np.ndarray, hard) -> Answers:
+def soft_answers(batch: BatchQuery, likelihood: np.ndarray,
+                 hard: Callable[[np.ndarray], Answers] | None) -> Answers:
     """Answers for doors with ``likelihood`` ``(doors, 405)`` over the feature
     combinations; ``hard(codes)`` answers doors given their feature codes
     ``(k, 5)`` as the model does without noise (the fallback above)."""

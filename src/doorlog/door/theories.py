@@ -113,7 +113,7 @@ class TheoryCache:
                 program, knowledge, counts.batch.circuit.order, parameter_values(parameters)))
         return self._theories[key]
 
-    def __deepcopy__(self, memo) -> TheoryCache:
+    def __deepcopy__(self, memo: dict[int, object]) -> TheoryCache:
         return self
 
     def __getstate__(self) -> dict:

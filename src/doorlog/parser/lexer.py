@@ -41,7 +41,8 @@ class Token:
 
     __slots__ = ("kind", "value", "text", "start", "end", "line", "column", "functional")
 
-    def __init__(self, kind: int, value, text: str, start: int, end: int, line: int, column: int):
+    def __init__(self, kind: int, value: object, text: str, start: int, end: int, line: int,
+                 column: int):
         self.kind = kind
         self.value = value
         self.text = text
@@ -149,7 +150,7 @@ class _Scanner:
         self.line = 1
         self.line_start = 0
 
-    def add(self, kind: int, value, start: int, end: int) -> Token:
+    def add(self, kind: int, value: object, start: int, end: int) -> Token:
         token = Token(
             kind, value, self.text[start:end], start, end, self.line, start - self.line_start + 1
         )

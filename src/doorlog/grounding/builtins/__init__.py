@@ -60,7 +60,7 @@ order): see :mod:`doorlog.grounding.analysis`."""
 
 
 _DATABASE_BUILTINS: dict[tuple[str, int], Callable[[ClauseDB, Args, Term],
-                                                   Iterable[Bindings]]] = {}
+                                                   Iterable[Bindings]]] = {}  # DatabaseBuiltin
 DATABASE_BUILTINS = MappingProxyType(_DATABASE_BUILTINS)
 """Builtins that read the program itself (``clause/2``): ``f(db, args, goal)``."""
 
@@ -80,10 +80,13 @@ def builtin_for(goal: Term, db: ClauseDB) -> Builtin | None:
     return db.externs.get(goal.key) if db.externs else None
 
 
-def database_builtin(name: str, arity: int):
+DatabaseBuiltin = Callable[[ClauseDB, Args, Term], Iterable[Bindings]]
+
+
+def database_builtin(name: str, arity: int) -> Callable[[DatabaseBuiltin], DatabaseBuiltin]:
     """Register the decorated ``f(db, args, goal)`` as a builtin that reads the program."""
 
-    def register(function):
+    def register(function: DatabaseBuiltin) -> DatabaseBuiltin:
         _DATABASE_BUILTINS[(name, arity)] = function
         return function
 

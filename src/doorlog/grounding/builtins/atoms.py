@@ -184,12 +184,16 @@ def _code_char(term: Term_, goal: Term) -> str:
                          InvalidArgumentType)
 
 
-CHARS = (lambda c: Term(c), _char)
-CODES = (lambda c: Number(ord(c)), _code_char)
+CharacterForm = tuple[Callable[[str], Term_], Callable[[Term_, Term], str]]
+"""A character as a list element, and a list element back as a character."""
+
+CHARS: CharacterForm = (lambda c: Term(c), _char)
+CODES: CharacterForm = (lambda c: Number(ord(c)), _code_char)
 """How characters are listed: as one-character atoms, or as integer codes; and back."""
 
 
-def text_list(args: Args, goal: Term, make: Make, form=CHARS, read_code: str = "t",
+def text_list(args: Args, goal: Term, make: Make, form: CharacterForm = CHARS,
+              read_code: str = "t",
               ) -> Iterator[Bindings]:
     """``atom_chars(?Text, ?Chars)`` (and codes): Text known gives its
     characters; otherwise Chars must be a proper list, whose text is made into
