@@ -48,9 +48,15 @@ from __future__ import annotations
 import numbers
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
+from types import MappingProxyType
 
-from doorlog.errors import DoorlogError
-from doorlog.grounding.builtins import check_arguments, testing_instantiation, unified
+from doorlog.errors import DoorlogError, ExternError
+from doorlog.grounding.builtins import (
+    Builtin,
+    check_arguments,
+    testing_instantiation,
+    unified,
+)
 from doorlog.grounding.unify import Bindings
 from doorlog.terms import (
     NIL,
@@ -68,17 +74,19 @@ from doorlog.terms import is_ground as _is_ground
 EXPORTS = "__doorlog_exports__"
 """The name, in a module's namespace, of the list of its exports."""
 
-TYPES = {"str": "s", "int": "i", "float": "f", "list": "L", "term": "*"}
+TYPES = MappingProxyType({"str": "s", "int": "i", "float": "f", "list": "L", "term": "*"})
 """The argument types, with the mode code a bound argument of that type must pass."""
 
 
-class ExportError(ValueError):
+class ExportError(ExternError, ValueError):
     """A malformed export (an unknown type, an output before an input); the loader
-    reports it with the module's file and line."""
+    reports it with the module's file and line.  (A ValueError too, for code
+    written against ProbLog's decorators.)"""
 
 
-class ResultError(TypeError):
-    """A function returned what its outputs' types cannot take."""
+class ResultError(ExternError, TypeError):
+    """A function returned what its outputs' types cannot take; the call reports it
+    with the function's and the goal's location."""
 
 
 @dataclass(frozen=True)
@@ -147,7 +155,7 @@ Report = Callable[[Export, Exception, _Term], Exception]
 """How the loader turns an exception in a call into a located ``ExternError``."""
 
 
-def export_builtin(export: Export, report: Report):
+def export_builtin(export: Export, report: Report) -> Builtin:
     """The builtin ``f(args, goal)`` that calls ``export``'s function.
 
     The function runs, and its results are converted, before any solution is
@@ -171,6 +179,8 @@ def export_builtin(export: Export, report: Report):
             outputs = args if export.kind == "raw" else args[inputs:]
             solutions = [_outputs(r, outputs, types[len(types) - len(outputs):], export)
                          for r in results]
+        except ResultError as error:
+            raise report(export, error, goal) from None
         except DoorlogError:
             raise
         except Exception as error:
@@ -288,11 +298,11 @@ class _TermType(type):
     """``Term(functor, *args)`` builds a doorlog term; ``isinstance(x, Term)`` holds
     for every doorlog term, as every ProbLog term is a ``Term``."""
 
-    def __call__(cls, functor, *args, **_ignored):
+    def __call__(cls, functor: object, *args: object, **_ignored: object) -> _Term:
         name = atom_named(str(functor))
         return _Term(name.functor, tuple(map(python_term, args)), name.quoted)
 
-    def __instancecheck__(cls, instance) -> bool:
+    def __instancecheck__(cls, instance: object) -> bool:
         return type(instance) in (_Term, Var, Number, String)
 
 
@@ -301,13 +311,13 @@ class Term(metaclass=_TermType):
 
 
 class _ConstantType(type):
-    def __call__(cls, value, **_ignored):
+    def __call__(cls, value: object, **_ignored: object) -> Term_:
         if isinstance(value, str):
             return String(value[1:-1] if len(value) >= 2 and value[0] == value[-1] == '"'
                           else value)
         return python_term(value)
 
-    def __instancecheck__(cls, instance) -> bool:
+    def __instancecheck__(cls, instance: object) -> bool:
         return type(instance) in (Number, String)
 
 

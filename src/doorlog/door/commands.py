@@ -14,8 +14,11 @@ import argparse
 import json
 import pathlib
 import sys
-from typing import TYPE_CHECKING
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Protocol
 
+from doorlog.door.experiment_command import add_experiment_command
+from doorlog.door.options import noise_option, thresholds_option
 from doorlog.errors import DoorlogError
 from doorlog.files import check_writable, write_atomically
 
@@ -24,7 +27,18 @@ if TYPE_CHECKING:
     from doorlog.door.model import DoorAnswers, DoorModel
 
 
-def register(cli) -> None:
+class CommandLine(Protocol):
+    """What the door commands need of ``doorlog.cli.CommandLine``: the door
+    application never imports the engine's command line, which hands itself over
+    through the ``doorlog.applications`` hook."""
+
+    def add_command(self, name: str, help: str) -> argparse.ArgumentParser: ...
+
+    def add_learn_format(self, suffix: str, run: Callable[[argparse.Namespace], int],
+                         help: str) -> argparse._ArgumentGroup: ...
+
+
+def register(cli: CommandLine) -> None:
     """Add the door commands to ``doorlog`` (``cli`` is a ``doorlog.cli.CommandLine``)."""
     learn = cli.add_learn_format(".csv", learn_csv_command, "a doors CSV (columns of "
                                  "data/doors.csv), discretised; the model may be a theory "
@@ -54,27 +68,8 @@ def register(cli) -> None:
                          "features, handle kind, weights of evidence between the two most "
                          "probable actions, the rules behind the action point")
     predict.set_defaults(run=predict_command)
-    from doorlog.door.experiment_command import add_experiment_command
-
     add_experiment_command(cli.add_command("experiment",
                                            help="the paper's evaluation (Tables 2 and 3)"))
-
-
-def noise_option(args: argparse.Namespace):
-    """The noise the command line gives (None: the model's own)."""
-    from doorlog.door.noise import BOXES, NoiseModel
-
-    given = {box: getattr(args, f"{box}_sigma") or args.box_sigma for box in BOXES}
-    if not any(given.values()):
-        return None
-    return NoiseModel(*(NoiseModel.parse(given[box] or 0, f"--{box}-sigma").door
-                        for box in BOXES))
-
-
-def thresholds_option(args: argparse.Namespace) -> Thresholds | None:
-    from doorlog.door.features import Thresholds
-
-    return Thresholds.from_file(args.thresholds) if getattr(args, "thresholds", None) else None
 
 
 def learn_csv_command(args: argparse.Namespace) -> int:
@@ -178,7 +173,8 @@ def load_model(name: str, thresholds: Thresholds | None) -> DoorModel:
     (see :func:`doorlog.door.cache.learnt_theory`)."""
     from doorlog.door.cache import learnt_theory
     from doorlog.door.data import shipped_doors
-    from doorlog.door.model import DoorModel, TheoryNotFound, is_theory_file, theory_path
+    from doorlog.door.model import DoorModel
+    from doorlog.door.theories import TheoryNotFound, is_theory_file, theory_path
 
     path = pathlib.Path(name)
     if path.is_file() and not is_theory_file(path):

@@ -22,6 +22,7 @@ from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from importlib import resources
 from operator import itemgetter
+from types import MappingProxyType
 
 import numpy as np
 
@@ -56,7 +57,8 @@ ACTION_POINTS: tuple[str, ...] = ("up", "down", "left", "right", "center")
 TASKS: tuple[str, ...] = LABEL_COLUMNS
 """The two predictions: the label columns of a door table."""
 
-CLASSES: dict[str, tuple[str, ...]] = {"action": ACTIONS, "action_point": ACTION_POINTS}
+CLASSES: Mapping[str, tuple[str, ...]] = MappingProxyType(
+    {"action": ACTIONS, "action_point": ACTION_POINTS})
 """Each task's classes, in the paper's order."""
 
 MIN_HANDLE_INSIDE = 0.8
@@ -166,7 +168,8 @@ class DoorTable:
                    [d.action_point for d in doors], names or RowNames("doors"), extra)
 
     def take(self, positions: Sequence[int]) -> DoorTable:
-        """The doors at these positions (messages still name them as before)."""
+        """The doors at these positions; messages about them still name each
+        door by its row in the original input."""
         index = list(positions)
         names = _Renumbered(self.names, index)
         return DoorTable([self.ids[i] for i in index], self.boxes[index],
@@ -254,7 +257,7 @@ class _Column(Sequence):
     def __len__(self) -> int:
         return len(self.rows)
 
-    def __getitem__(self, i):
+    def __getitem__(self, i: int | slice) -> str | list[str]:  # type: ignore[override]
         if isinstance(i, slice):
             return [row[self.index] for row in self.rows[i]]
         return self.rows[i][self.index]

@@ -30,8 +30,9 @@ from __future__ import annotations
 
 import time
 from collections import Counter
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from types import MappingProxyType
 
 import numpy as np
 
@@ -39,7 +40,7 @@ from doorlog.door import paper
 from doorlog.door.baselines import MajorityClassifier, expected_random_accuracy
 from doorlog.door.data import ACTION_POINTS, ACTIONS, CLASSES, TASKS, Door, DoorTable
 from doorlog.door.features import FEATURE_VALUES, Thresholds, discretise
-from doorlog.door.model import DoorModel, TheoryCache, theory_path
+from doorlog.door.model import DoorModel
 from doorlog.door.splits import ExperimentError, Split, describe, random_splits
 from doorlog.door.statistics import (
     PAIRED_TEST,
@@ -48,17 +49,18 @@ from doorlog.door.statistics import (
     paired_test,
     split_interval,
 )
+from doorlog.door.theories import TheoryCache, theory_path
 from doorlog.door.tree import DecisionTree
 from doorlog.lfi.parameters import find_parameters
 from doorlog.program import Program
 
-METHODS: dict[str, str] = {
+METHODS: Mapping[str, str] = MappingProxyType({
     "random": "Random classifier",
     "majority": "Majority classifier",
     "j48": "C4.5 tree (J48)",
     "door_paper": "Relational, door_paper.pl",
     "door": "Relational, door.pl",
-}
+})
 """Method name -> label in the tables, in the tables' order."""
 
 THEORY_METHODS = ("door_paper", "door")

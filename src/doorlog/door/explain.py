@@ -36,18 +36,25 @@ import math
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from doorlog.batch import BatchQuery
 from doorlog.door.counting import evidence
 from doorlog.door.data import ACTION_POINTS, ACTIONS
-from doorlog.door.features import FEATURE_VALUES, FEATURES
+from doorlog.door.features import FEATURE_VALUES, FEATURES, feature_codes
 from doorlog.door.noise import COMBINATIONS, marginals_of
+from doorlog.door.supports import ACTION_ATOMS, FEATURE_ATOMS, POINT_ATOMS, atom_text, one_hot
 from doorlog.program import Program
+from doorlog.terms import is_ground
 
-KINDS = ("lever", "knob", "pull", "push", "slide")
-"""``door.pl``'s handle kinds (a theory without ``kind/1`` has no kind posterior)."""
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+    from doorlog.door.answers import DoorAnswers
+    from doorlog.door.data import DoorTable
+    from doorlog.door.model import DoorModel
 
 RULE_THRESHOLD = 0.5
 """A rule is listed as deciding when its body holds with at least this probability."""
@@ -142,9 +149,9 @@ class Explanation:
                 f"<th>P</th><th>weight for {a1} over {a2}</th></tr>{rows}</table>"
                 f"<p>action point {self.action_point}, by:</p><ul>{rules}</ul>")
 
-    def plot(self, axis=None):
+    def plot(self, axis: Axes | None = None) -> Axes:
         """A bar chart of the weights of evidence (needs matplotlib); returns the axis."""
-        from doorlog.door.report import require_matplotlib
+        from doorlog.door.plotting import require_matplotlib
 
         require_matplotlib()
         from matplotlib import pyplot
@@ -157,13 +164,15 @@ class Explanation:
         return axis
 
 
-def explain(model, table, likelihood: np.ndarray | None, answers) -> list[Explanation]:
+def explain(model: DoorModel, table: DoorTable, likelihood: np.ndarray | None,
+            answers: DoorAnswers) -> list[Explanation]:
     """The explanations of ``table``'s doors given their answers (``DoorAnswers``),
     with ``likelihood`` ``(n, 405)`` for noisy doors (None: no door is noisy)."""
     program = Program.from_string(model.program_text_)
     batch = model._predictor()
     given_action = _feature_given_action(batch)
-    kinds = _kind_batch(program, model.knowledge)
+    kinds = _theory_kinds(program)
+    kind_batch = _kind_batch(program, kinds, model.knowledge)
     rules, rule_batch = _point_rules(program, model.program_text_, model.knowledge)
     result = []
     for i in range(len(table)):
@@ -177,23 +186,23 @@ def explain(model, table, likelihood: np.ndarray | None, answers) -> list[Explan
         prior = given_action["prior"]
         prior_odds = float(np.log(prior[a1] / prior[a2]))
         interaction = float(np.log(proba[a1] / proba[a2]) - prior_odds - sum(weights.values()))
-        action = {f"action({a})": k == a1 for k, a in enumerate(ACTIONS)}
+        action = one_hot("action", ACTIONS, ACTIONS[a1])
         rule_p = _posterior(rule_batch, door, action)
         point = ACTION_POINTS[answers.point[i]]
         result.append(Explanation(
             table.ids[i],
             {f: dict(zip(FEATURE_VALUES[f], map(float, marginals[f]), strict=True))
              for f in FEATURES},
-            None if kinds is None else dict(zip(KINDS, map(float, _posterior(kinds, door, {})),
-                                                strict=True)),
+            None if kind_batch is None else dict(zip(
+                kinds, map(float, _posterior(kind_batch, door, {})), strict=True)),
             ((ACTIONS[a1], float(proba[a1])), (ACTIONS[a2], float(proba[a2]))),
             weights, prior_odds, interaction if math.isfinite(interaction) else float("nan"),
             point, float(answers.point_given_action[i][answers.point[i]]),
             sorted([RuleUse(text, float(p)) for (text, head), p in zip(rules, rule_p, strict=True)
-                    if p >= RULE_THRESHOLD and head in (f"action_point({point})", None)],
+                    if p >= RULE_THRESHOLD and head in (atom_text("action_point", point), None)],
                    key=lambda r: -round(r.probability, 9)),  # ties: clause order
             tuple(answers.unobserved[i]),
-            _mpe(program, model.program_text_, door, kinds is not None, model.knowledge)))
+            _mpe(program, model.program_text_, door, kinds, model.knowledge)))
     return result
 
 
@@ -207,7 +216,7 @@ class MostProbable:
     """P(these values together | the door's features)."""
 
 
-def _mpe(program: Program, text: str, door, has_kinds: bool,
+def _mpe(program: Program, text: str, door, kinds: tuple[str, ...],
          knowledge: str) -> MostProbable | None:
     """The engine's MPE (``Program.mpe``) over the hidden atoms, given the observed
     features, with the probability of its values together.  It may differ from
@@ -218,8 +227,7 @@ def _mpe(program: Program, text: str, door, has_kinds: bool,
     if isinstance(door, np.ndarray):
         return None
     observed = {atom: bool(value) for atom, value in door.items() if value is not None}
-    hidden = ([f"kind({k})" for k in KINDS] if has_kinds else []) + [
-        f"action({a})" for a in ACTIONS] + [f"action_point({p})" for p in ACTION_POINTS]
+    hidden = [*(atom_text("kind", k) for k in kinds), *ACTION_ATOMS, *POINT_ATOMS]
     world = program.mpe(evidence=observed, queries=hidden, knowledge=knowledge)
     true = [atom for atom, value in world.queries.items() if value]
     together = Program.from_string(f"{text}\n'$doorlog_mpe' :- {', '.join(true)}.\n")
@@ -233,8 +241,6 @@ def _door_evidence(table, model, likelihood, answers, i: int):
     unobserved), or its likelihood over the combinations under noise."""
     if likelihood is not None and likelihood[i].max() < 1.0:
         return likelihood[i]
-    from doorlog.door.features import feature_codes
-
     row = evidence(feature_codes(table.boxes[i:i + 1], model.thresholds_)[0])
     dropped = set(answers.unobserved[i])
     return {atom: (None if atom.split("(", 1)[0] in dropped else value)
@@ -245,8 +251,9 @@ def _marginals(door) -> dict[str, np.ndarray]:
     if isinstance(door, np.ndarray):
         return {f: m[0] for f, m in marginals_of(door[None]).items()}
     # an unobserved feature (the remedy's) weighs nothing: all its values count 1
-    return {f: np.array([1.0 if door[f"{f}({v})"] is None else float(bool(door[f"{f}({v})"]))
-                         for v in FEATURE_VALUES[f]]) for f in FEATURES}
+    values = {f: [door[atom_text(f, v)] for v in FEATURE_VALUES[f]] for f in FEATURES}
+    return {f: np.array([1.0 if value is None else float(bool(value)) for value in row])
+            for f, row in values.items()}
 
 
 def _posterior(batch: BatchQuery, door, extra: Mapping[str, bool]) -> np.ndarray:
@@ -261,23 +268,31 @@ def _posterior(batch: BatchQuery, door, extra: Mapping[str, bool]) -> np.ndarray
 
 def _feature_given_action(batch: BatchQuery) -> dict[str, np.ndarray]:
     """``prior``: P(a); per feature, ``(actions, values)`` P(f = v | a)."""
-    one_hot = [{f"action({b})": b == a for b in ACTIONS} for a in ACTIONS]
-    prior = batch.joint_probabilities(one_hot)[:, 0]
+    actions = [one_hot("action", ACTIONS, a) for a in ACTIONS]
+    prior = batch.joint_probabilities(actions)[:, 0]
     result = {"prior": prior}
     for f in FEATURES:
-        rows = [row | {f"{f}({v})": True} for row in one_hot for v in FEATURE_VALUES[f]]
+        rows = [row | {atom_text(f, v): True} for row in actions for v in FEATURE_VALUES[f]]
         joint = batch.joint_probabilities(rows)[:, 0].reshape(len(ACTIONS), -1)
         with np.errstate(invalid="ignore", divide="ignore"):
             result[f] = joint / prior[:, None]
     return result
 
 
-def _kind_batch(program: Program, knowledge: str) -> BatchQuery | None:
-    if ("kind", 1) not in program.db:
-        return None
-    from doorlog.door.model import ACTION_ATOMS, FEATURE_ATOMS
+def _theory_kinds(program: Program) -> tuple[str, ...]:
+    """The handle kinds a theory defines: the ground arguments of its ``kind/1``
+    heads, in clause order (read from the theory, so a theory with other kinds
+    explains them; none for a theory without ``kind/1``, as ``door_paper.pl``)."""
+    kinds = [str(c.head.args[0]) for c in program.db.clauses
+             if getattr(c.head, "functor", None) == "kind" and len(c.head.args) == 1
+             and is_ground(c.head.args[0])]
+    return tuple(dict.fromkeys(kinds))
 
-    return BatchQuery(program, [f"kind({k})" for k in KINDS], FEATURE_ATOMS + ACTION_ATOMS,
+
+def _kind_batch(program: Program, kinds: tuple[str, ...], knowledge: str) -> BatchQuery | None:
+    if not kinds:
+        return None
+    return BatchQuery(program, [atom_text("kind", k) for k in kinds], FEATURE_ATOMS + ACTION_ATOMS,
                       knowledge)
 
 
@@ -286,8 +301,6 @@ def _point_rules(program: Program, text: str, knowledge: str
     """The clauses for action_point/1 and for the atoms their bodies call, as
     (text, head for an action_point clause, else None), and a batch that gives
     each one's P(body) (an auxiliary atom per clause)."""
-    from doorlog.door.model import ACTION_ATOMS, FEATURE_ATOMS
-
     clauses = [c for c in program.db.clauses if getattr(c.head, "functor", None)
                == "action_point"]
     called = {atom for c in clauses for atom in ATOM.findall(str(c.body))}

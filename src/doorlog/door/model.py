@@ -29,9 +29,8 @@ from __future__ import annotations
 import json
 import numbers
 import pathlib
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
-from importlib import resources
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import replace
 
 import numpy as np
 
@@ -46,7 +45,6 @@ from doorlog.door.data import ACTION_POINTS, ACTIONS
 from doorlog.door.estimator import Estimator, InvalidParameter, not_fitted
 from doorlog.door.explain import Explanation, explain
 from doorlog.door.features import (
-    FEATURES,
     Thresholds,
     ThresholdsError,
     feature_codes,
@@ -70,32 +68,23 @@ from doorlog.door.supports import (
     ACTION_ATOMS,
     FEATURE_ATOMS,
     POINT_ATOMS,
-    LearntCounts,
     parameter_values,
 )
+from doorlog.door.theories import CompiledTheory, TheoryCache, model_batch, theory_path
 from doorlog.errors import DoorlogError, InvalidFileError
 from doorlog.kc.circuit import compilers
 from doorlog.lfi import Example, LearnResult, learn
 from doorlog.lfi.parameters import Parameter, find_parameters, learnt_text
 from doorlog.parser import parse_term
-from doorlog.program import Program
-
-THEORIES: tuple[str, ...] = ("door", "door_paper")
-"""The theories shipped with the package, by name (``door`` is the default)."""
 
 THRESHOLDS_TAG = "% doorlog-thresholds: "
 """A learnt model file names the discretiser thresholds it was learnt with."""
 
 
-DOOR_PREDICATES: tuple[str, ...] = ("action", "action_point", *FEATURES)
-"""What a door model defines (each with arity 1): the labels and the features."""
-
 KNOWLEDGE = "ddnnf"
-"""The door model's compiler.  Both are exact and learn the same model (weights
-agree to 2e-16 on every split), but the door theories' circuits are much
-smaller as d-DNNF: ``door_paper``'s EM circuit has 1,437 nodes in 28 levels
-against the BDD's 20,042 in 405, and an E-step costs per level, so
-``doorlog experiment`` spends a third of the time."""
+"""The door model's compiler.  Both are exact and learn the same model, but the
+door theories' circuits are much smaller and shallower as d-DNNF, and an E-step
+costs per level (benchmarks/README.md, the door experiment on d-DNNF)."""
 
 NOISE = 1e-12
 """Learnt values below this are EM's rounding residue (a head no training door
@@ -104,53 +93,15 @@ the unsmoothed model rules out."""
 
 NOISE_EM_ITERATIONS, NOISE_EM_TOLERANCE = 30, 1e-4
 """Training under noise: EM over the virtual evidence stops when no door's
-weight on any feature combination changes by more than the tolerance (it
-converges linearly, the change shrinking by about 0.6 an iteration on the
-shipped doors at sigma 0.1: about 20 runs of the inner EM)."""
+weight on any feature combination changes by more than the tolerance; it
+converges linearly, so the iteration cap is a guard, not the usual stop."""
 
 POINT_PROBABILITIES = ("marginal", "given_action")
 """``predict_proba``'s two readings of P(action point): see ``DoorModel.predict_proba``."""
 
 
-class TheoryNotFound(DoorlogError):
-    """A theory that is neither a readable file nor a shipped theory's name."""
-
-
-class NotADoorModel(DoorlogError):
-    """A program that does not define the door model's predicates."""
-
-
 class DoorModelError(DoorlogError):
     """A door model asked for what it cannot give (no training doors, no counts)."""
-
-
-def theory_path(theory: str | pathlib.Path) -> pathlib.Path:
-    """The file of a theory given as a path, or as a shipped name (``door``,
-    ``door_paper``, ``door.pl``, ``theories/door.pl``) when no such file exists.
-
-    Shipped theories live inside the package, so an installed doorlog finds
-    them from any working directory.
-    """
-    path = pathlib.Path(theory)
-    if path.is_file():
-        return path
-    name = path.name[:-3] if path.name.endswith(".pl") else path.name
-    if name in THEORIES:
-        return pathlib.Path(str(resources.files("doorlog") / "theories" / f"{name}.pl"))
-    raise TheoryNotFound(f"no theory file {theory} (shipped theories: {', '.join(THEORIES)})")
-
-
-def is_theory_file(path: pathlib.Path) -> bool:
-    """Whether the file is a theory to learn (it has ``t(...)`` parameters), not a
-    learnt model."""
-    return bool(find_parameters(Program.from_file(path).db)[0])
-
-
-def check_door_model(program: Program, name: str) -> None:
-    """Raise NotADoorModel unless ``program`` defines every DOOR_PREDICATES/1."""
-    for predicate in DOOR_PREDICATES:
-        if (predicate, 1) not in program.db:
-            raise NotADoorModel(f"{name} is not a door model: it defines no {predicate}/1")
 
 
 class DoorModel(Estimator):
@@ -197,7 +148,7 @@ class DoorModel(Estimator):
 
     # --- learning ----------------------------------------------------------------
 
-    def fit(self, X, y=None) -> DoorModel:
+    def fit(self, X: object, y: object = None) -> DoorModel:
         """Learn the theory's parameters from labelled doors, then smooth them.
 
         ``X`` the doors' boxes and ``y`` their labels, or ``X`` alone as rows
@@ -253,8 +204,9 @@ class DoorModel(Estimator):
                                    len(first))
         return self
 
-    def _learn(self, theory: _Theory, examples: list[dict[str, bool]], counts: np.ndarray,
-               describe) -> tuple[LearnResult, list[Parameter]]:
+    def _learn(self, theory: CompiledTheory, examples: list[dict[str, bool]],
+               counts: np.ndarray, describe: Callable[[int], str]
+               ) -> tuple[LearnResult, list[Parameter]]:
         """EM on the weighted distinct rows, then the smoothing (and the unsmoothed
         model kept for :meth:`impossible_unsmoothed`)."""
         result = learn(theory.program, weighted_examples(examples, counts, describe),
@@ -301,7 +253,7 @@ class DoorModel(Estimator):
         elif hasattr(self, "feature_names_in_"):
             del self.feature_names_in_
 
-    def impossible_unsmoothed(self, X) -> list[bool]:
+    def impossible_unsmoothed(self, X: object) -> list[bool]:
         """Whether each door's features have probability 0 under the learnt
         parameters before smoothing (the doors that smoothing rescues)."""
         if getattr(self, "_learnt", None) is None:
@@ -326,7 +278,7 @@ class DoorModel(Estimator):
             raise InvalidFileError(f"Cannot read model file {path}: {error}") from None
         model = cls(theory=str(path), thresholds=thresholds)
         model._fitted(text, thresholds or _embedded_thresholds(text),
-                      _model_batch(text, str(path), model.knowledge), None)
+                      model_batch(text, str(path), model.knowledge), None)
         model.weights_, model.n_iter_, model.summary_ = {}, 0, None
         return model
 
@@ -351,13 +303,13 @@ class DoorModel(Estimator):
     def _predictor(self) -> BatchQuery:
         self._check_fitted()
         if getattr(self, "_batch", None) is None:
-            self._batch = _model_batch(self.program_text_, "<unpickled door model>",
+            self._batch = model_batch(self.program_text_, "<unpickled door model>",
                                        self.knowledge)
         return self._batch
 
     # --- prediction --------------------------------------------------------------
 
-    def answer(self, X, box_sigma: object = None) -> DoorAnswers:
+    def answer(self, X: object, box_sigma: object = None) -> DoorAnswers:
         """Every door's MAP action, its MAP action point given that action, and the
         probabilities behind them (labels in ``X``, if any, are not looked at).
 
@@ -365,7 +317,7 @@ class DoorModel(Estimator):
         ``box_sigma``; 0: exact boxes); under noise the answers are exact
         conditional probabilities given the boxes as virtual evidence
         (:mod:`doorlog.door.soft`), and a door without noise gets the
-        hard-evidence answers, computed as they always were.
+        hard-evidence answers (one-hot evidence on its features).
         """
         batch = self._predictor()
         table, _ = as_table(X, require_labels=False)
@@ -388,7 +340,7 @@ class DoorModel(Estimator):
                 hard_answers(batch, codes, lambda k: "a door's most probable features"))))
         return DoorAnswers(table.ids, rows, answers)
 
-    def explain(self, X, box_sigma: object = None) -> list[Explanation]:
+    def explain(self, X: object, box_sigma: object = None) -> list[Explanation]:
         """Each door's :class:`~doorlog.door.explain.Explanation` (features, handle
         kind, weights of evidence, the rules behind the action point);
         ``box_sigma`` as in :meth:`answer`."""
@@ -398,7 +350,7 @@ class DoorModel(Estimator):
         likelihood = self.feature_distribution(table, sigmas) if sigmas.any() else None
         return explain(self, table, likelihood, self.answer(table, box_sigma))
 
-    def feature_distribution(self, X, sigmas: np.ndarray | None = None) -> np.ndarray:
+    def feature_distribution(self, X: object, sigmas: np.ndarray | None = None) -> np.ndarray:
         """``(n, 405)``: each door's distribution over the feature combinations
         (:data:`~doorlog.door.noise.COMBINATIONS`) under the model's noise, or
         under ``sigmas`` ``(n, 8)`` pixels (:func:`~doorlog.door.noise.feature_distribution`,
@@ -409,17 +361,17 @@ class DoorModel(Estimator):
             sigmas = door_sigmas(table, NoiseModel.parse(self.box_sigma))
         return feature_distribution(table.boxes, sigmas, self.thresholds_, seed=self.seed or 0)
 
-    def predict_doors(self, X, box_sigma: object = None) -> list[Prediction]:
+    def predict_doors(self, X: object, box_sigma: object = None) -> list[Prediction]:
         """:meth:`answer`, as one :class:`Prediction` per door."""
         return self.answer(X, box_sigma).predictions()
 
-    def predict(self, X, box_sigma: object = None) -> np.ndarray:
+    def predict(self, X: object, box_sigma: object = None) -> np.ndarray:
         """``(n, 2)`` array: each door's MAP action, then its MAP action point given
         that action (the paper's protocol; the argmax of
         ``predict_proba(X, point="given_action")``); ``box_sigma`` as in :meth:`answer`."""
         return self.answer(X, box_sigma).labels()
 
-    def predict_proba(self, X, point: str = "marginal",
+    def predict_proba(self, X: object, point: str = "marginal",
                       box_sigma: object = None) -> list[np.ndarray]:
         """``[P(action), P(action point)]``, arrays of shape ``(n, 8)`` and ``(n, 5)``,
         columns in ``classes_`` order, as scikit-learn's ``MultiOutputClassifier``.
@@ -438,7 +390,8 @@ class DoorModel(Estimator):
         return [answers.action_proba[:, _sorted_order(ACTIONS)],
                 points[:, _sorted_order(ACTION_POINTS)]]
 
-    def score_tasks(self, X, y=None, box_sigma: object = None) -> dict[str, float]:
+    def score_tasks(self, X: object, y: object = None,
+                    box_sigma: object = None) -> dict[str, float]:
         """Accuracy of each task: ``{"action": ..., "action_point": ...}``."""
         table, _ = as_table(X, y, require_labels=True)
         predicted = self.answer(table, box_sigma).labels()
@@ -446,7 +399,7 @@ class DoorModel(Estimator):
                 "action_point": float(np.mean(predicted[:, 1]
                                               == np.array(table.points, object)))}
 
-    def score(self, X, y=None) -> float:
+    def score(self, X: object, y: object = None) -> float:
         """The mean of the two tasks' accuracies (scikit-learn's default score for
         ``cross_val_score`` and ``GridSearchCV``; see :meth:`score_tasks`)."""
         return float(np.mean(list(self.score_tasks(X, y).values())))
@@ -455,7 +408,7 @@ class DoorModel(Estimator):
 # --- small helpers ---------------------------------------------------------------
 
 def weighted_examples(rows: Sequence[Mapping[str, bool]], counts: np.ndarray,
-                       describe) -> list[Example]:
+                       describe: Callable[[int], str]) -> list[Example]:
     """One learning example per distinct door, weighted by how many doors it stands for."""
     atoms = {text: parse_term(text) for text in FEATURE_ATOMS + ACTION_ATOMS + POINT_ATOMS}
     return [Example(tuple((atoms[a], v) for a, v in row.items()), describe(k), float(counts[k]))
@@ -508,64 +461,3 @@ def _embedded_thresholds(text: str) -> Thresholds:
                 raise InvalidFileError(f"Bad thresholds line in the model file: {error}") \
                     from None
     return Thresholds()
-
-
-def _model_batch(text: str, name: str, knowledge: str) -> BatchQuery:
-    """The prediction batch of a learnt program's text."""
-    program = Program.from_string(text, name=name)
-    check_door_model(program, name)
-    return _predict_batch(program, knowledge)
-
-
-# --- the theories, compiled once per process -------------------------------------------
-
-@dataclass(frozen=True)
-class _Theory:
-    """A theory, parsed, and its queries ground and compiled at EM's start
-    values.  They do not depend on the doors, so a :class:`TheoryCache` builds
-    them once per theory, and a fit reweights them instead of parsing,
-    grounding and compiling its learnt and smoothed programs."""
-
-    program: Program
-    counts: LearntCounts
-    """The training-door check; reweighted, the learnt model's supports."""
-    predict: BatchQuery
-    """Reweighted, the smoothed model's predictions."""
-
-
-class TheoryCache:
-    """Theories ground and compiled, by (theory text, seed, knowledge compiler).
-
-    A :class:`DoorModel` given none makes its own at ``fit``; models given one
-    (the splits of an experiment) build each theory once between them.  Its
-    theories are never changed after they are built, so copies of a model
-    (scikit-learn's ``clone``) share the cache, and a pickled model carries
-    an empty one.
-    """
-
-    def __init__(self) -> None:
-        self._theories: dict[tuple[str, int, str], _Theory] = {}
-
-    def theory(self, path: pathlib.Path, source: str, seed: int, knowledge: str) -> _Theory:
-        key = (source, seed, knowledge)
-        if key not in self._theories:
-            program = Program.from_file(path)
-            parameters = list(find_parameters(program.db, seed)[0].values())
-            counts = LearntCounts(source, parameters, knowledge)
-            self._theories[key] = _Theory(program, counts, _predict_batch(
-                program, knowledge, counts.batch.circuit.order, parameter_values(parameters)))
-        return self._theories[key]
-
-    def __deepcopy__(self, memo) -> TheoryCache:
-        return self
-
-    def __getstate__(self) -> dict:
-        return {"_theories": {}}
-
-
-def _predict_batch(program: Program, knowledge: str, prefer: str | None = None,
-                   learnable: Mapping[int, float] | None = None) -> BatchQuery:
-    """P(action), P(action point) given the features and, optionally, the action."""
-    return BatchQuery(program, ACTION_ATOMS + POINT_ATOMS, FEATURE_ATOMS + ACTION_ATOMS,
-                      knowledge, prefer, learnable)
-

@@ -35,6 +35,7 @@ import math
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -46,6 +47,9 @@ from doorlog.door.features import (
 )
 from doorlog.errors import DoorlogError
 
+if TYPE_CHECKING:
+    from doorlog.door.data import DoorTable
+
 SAMPLES = 4096
 """Monte Carlo draws per door (each combination's standard error <= 0.0078)."""
 
@@ -54,8 +58,11 @@ COMBINATIONS: np.ndarray = np.array(list(itertools.product(
 """``(405, 5)``: every combination of feature codes, in mixed-radix order of
 ``FEATURES`` (the last feature varying fastest); a distribution's columns."""
 
+COMBINATIONS.setflags(write=False)
+
 _RADIX = np.array([math.prod(len(FEATURE_VALUES[f]) for f in FEATURES[i + 1:])
                    for i in range(len(FEATURES))], dtype=np.int64)
+_RADIX.setflags(write=False)
 
 BOXES = ("door", "handle")
 SIGMA_COLUMNS = tuple(f"{box}_sigma" for box in BOXES)
@@ -159,7 +166,7 @@ class NoiseModel:
                                 self.handle.in_pixels(boxes[:, 4:])])
 
 
-def door_sigmas(table, noise: NoiseModel) -> np.ndarray:
+def door_sigmas(table: DoorTable, noise: NoiseModel) -> np.ndarray:
     """``(n, 8)`` pixel sigmas of a :class:`~doorlog.door.data.DoorTable`'s doors:
     ``noise``, except where a door's own sigma column is filled in."""
     sigmas = noise.in_pixels(table.boxes)

@@ -23,24 +23,27 @@ leaf's 0 costs 34.5 nats rather than infinity.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+import pathlib
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from types import MappingProxyType
 
 import numpy as np
 
 from doorlog.door.data import CLASSES, TASKS, Door, DoorTable
 from doorlog.door.experiment import tree_answers
 from doorlog.door.features import Thresholds
-from doorlog.door.model import DoorModel, TheoryCache
+from doorlog.door.model import DoorModel
 from doorlog.door.noise import perturb
 from doorlog.door.splits import Split
 from doorlog.door.statistics import Interval, PairedTest, paired_test, split_interval
+from doorlog.door.theories import TheoryCache
 
-NOISE_METHODS: dict[str, str] = {
+NOISE_METHODS: Mapping[str, str] = MappingProxyType({
     "j48": "J48, hard features",
     "hard": "door.pl, hard features",
     "soft": "door.pl, box_sigma = sigma",
-}
+})
 EPSILON = 1e-15
 
 __all__ = ["NOISE_METHODS", "NoiseResult", "format_noise_report", "run_noise_experiment",
@@ -117,7 +120,7 @@ class NoiseResult:
         return rows
 
     def to_dict(self) -> dict[str, object]:
-        return {"seed": self.seed, "sigmas": self.sigmas, "methods": NOISE_METHODS,
+        return {"seed": self.seed, "sigmas": self.sigmas, "methods": dict(NOISE_METHODS),
                 "log_loss_clip": EPSILON, "rows": self.rows(),
                 "soft_against_hard_action": {str(s): self.soft_against_hard(s).to_dict()
                                              for s in self.sigmas}}
@@ -184,18 +187,11 @@ def format_noise_report(result: NoiseResult) -> str:
             + "\n".join(tests) + "\n")
 
 
-def write_noise_plot(result: NoiseResult, path) -> None:
+def write_noise_plot(result: NoiseResult, path: str | pathlib.Path) -> None:
     """Accuracy (both tasks) and action log-loss against sigma, one line per method."""
-    import io
-    import pathlib
+    from doorlog.door.plotting import file_pyplot, save_figure
 
-    from doorlog.door.report import check_plot_path, require_matplotlib
-    from doorlog.files import write_atomically
-
-    check_plot_path(path)
-    require_matplotlib().use("Agg")
-    from matplotlib import pyplot
-
+    pyplot = file_pyplot(path)
     rows = result.rows()
     figure, axes = pyplot.subplots(1, 3, figsize=(13, 3.8))
     for method, label in NOISE_METHODS.items():
@@ -212,7 +208,4 @@ def write_noise_plot(result: NoiseResult, path) -> None:
     axes[2].set_yscale("log")
     axes[0].legend()
     figure.tight_layout()
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format=pathlib.Path(path).suffix.lower()[1:], dpi=80)
-    pyplot.close(figure)
-    write_atomically(path, buffer.getvalue())
+    save_figure(figure, path)
