@@ -16,7 +16,8 @@ with ProbLog's (and with the other tree's where ProbLog gave none).
 
 The families (``--family``): the issue's probabilistic ``chain``,
 ``member`` over a list fact, deterministic ``sumlist``, tools/fuzz/BUGS.md B1's
-``findall`` rule (size: the number of ``d`` facts), B15's ``rulechain``, and
+``findall`` rule (size: the number of ``d`` facts), B15's ``rulechain``, B20's
+two reproducers (``b20``, size: the reproducer's number), and
 the ``../shared/bench/gen.py`` families (``grid``, ``ladder``, ``smokers``,
 ``nb``) at a few sizes.
 """
@@ -76,12 +77,18 @@ def rulechain(n: int) -> str:
     return "".join(f"p{i} :- p{i + 1}.\n" for i in range(n)) + f"0.5::p{n}.\nquery(p0).\n"
 
 
+def b20(number: int) -> str:
+    """tools/fuzz/BUGS.md B20's reproducer ``B20-s2-000NN.pl``; no size, only its number."""
+    return (ROOT / "tools" / "fuzz" / "bugs" / f"B20-s2-{number:05d}.pl").read_text()
+
+
 FAMILIES: dict[str, tuple[Callable[[int], str] | None, list[int]]] = {
     "chain": (chain, [300, 1000, 3000, 10000]),
     "member": (member, [80, 300, 1000, 10000]),
     "sumlist": (sumlist, [1000, 10000]),
     "findall": (findall, [3, 4, 6, 8]),
     "rulechain": (rulechain, [1000, 3000, 9000]),
+    "b20": (b20, [11, 16]),
     "grid": (None, [4, 5]),
     "ladder": (None, [14, 40]),
     "smokers": (None, [22, 30]),

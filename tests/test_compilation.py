@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -163,25 +165,7 @@ def test_past_the_budget_the_other_compiler_answers_and_past_both_a_clean_error(
         Portfolio(budget=5).compile(program, nodes, {"q": (lit,)}, "ddnnf")
 
 
-B20 = """
-:- use_module(library(lists)).
-b0(1).
-b0(2).
-b0(3).
-0.25::b1(X0) :- b0(X0).
-0.2::b2; 0.3::b3.
-1::b4(X0) :- b0(X0).
-0.25::c5(2) :- b0(3), b2, \\+ b1(3), findall(T1,b4(T1),L2), L2 \\= [].
-0.5::c5(X2); 0.5::c5(3) :- b4(X1), between(0,3,X2).
-d6 :- b4(X1), findall(T2,b4(T2),L3), L3 = [].
-f7(X1,a) :- b0(X1), \\+ b3, min(max(X1,0),(X1 + X1)) =:= max(X1,2),
-    findall(T2,b4(T2),L3), length(L3,N4).
-1/3::f7(X1,b) :- b1(X1), not(b2), f7(X1,b), not(d6), between(0,1,X2),
-    findall(T3,b4(T3),L4), sum_list(L4,S5).
-0.15::f7(X4,X5); 0.15::f7(2,X5) :- c5(X1), \\+ b2, between(0,2,X2), b3, Y3 is (X2 - 1),
-    between(-1,4,Y3), f7(X4,X5), member(X6,[2]), findall(T7,b1(T7),L8), length(L8,N9),
-    (\\+ b1(X4) ; \\+ b0(Y3) ; \\+ c5(Y3)).
-"""
+B20 = (Path(__file__).parents[1] / "tools" / "fuzz" / "bugs" / "B20-s2-00016.pl").read_text()
 """tools/fuzz/BUGS.md B20 (shrunk): the BDD of its cyclic unit's wide disjunctions
 solves millions of subproblems; the d-DNNF needs about a thousand nodes."""
 
