@@ -278,11 +278,19 @@ class CommandLine:
         return self._learn.add_argument_group(f"{suffix} examples ({self.application})", help)
 
 
-def _parser(with_applications: bool = True) -> argparse.ArgumentParser:
+def _parser(with_applications: bool = True, only: str | None = None) -> argparse.ArgumentParser:
+    """The command line; with ``only``, the options of that subcommand alone.
+
+    Every subcommand is listed (with its help) either way, but a command run
+    from the shell parses one subcommand's options, and building the ~110 of
+    them all took about a third of a small ``doorlog lfi`` run.
+    """
     parser = argparse.ArgumentParser(
         prog="doorlog", description="Probabilistic logic programming (ProbLog syntax).")
     parser.add_argument("--version", action=_Version, nargs=0, help="show the version")
-    commands = parser.add_subparsers(dest="command", required=True)
+    commands: argparse._SubParsersAction = parser.add_subparsers(dest="command", required=True)
+    if only is not None:
+        commands = _Only(commands, only)  # type: ignore[assignment]
     query = commands.add_parser("query", help="probabilities of a program's queries "
                                 "(also: doorlog FILE.pl)")
     query.add_argument("files", nargs="+", metavar="FILE",
@@ -321,6 +329,25 @@ def _parser(with_applications: bool = True) -> argparse.ArgumentParser:
     if with_applications:
         _add_applications(commands, learn)
     return parser
+
+
+class _Only:
+    """Subcommands of which only one gets its options: the others get a parser that
+    drops whatever the builders add (they are listed, never parsed)."""
+
+    def __init__(self, commands: argparse._SubParsersAction, name: str):
+        self._commands, self._name = commands, name
+
+    def add_parser(self, name: str, **options) -> argparse.ArgumentParser | _Dropped:
+        parser = self._commands.add_parser(name, **options)
+        return parser if name == self._name else _Dropped()
+
+
+class _Dropped:
+    """A subcommand's parser that is never used: every call is dropped."""
+
+    def __getattr__(self, name: str):
+        return lambda *args, **options: self
 
 
 def _task(commands: argparse._SubParsersAction, name: str, run, help: str,
@@ -373,7 +400,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if command is not None and (command == "-" or command.endswith(".pl")):
         argv.insert(0, "query")  # doorlog FILE.pl, as problog FILE.pl
         command = "query"
-    args = _parse(_parser(with_applications=command not in ENGINE_ONLY), argv)
+    engine = command in ENGINE_ONLY
+    args = _parse(_parser(with_applications=not engine, only=command if engine else None),
+                  argv)
     timeout = getattr(args, "timeout", None)
     try:
         with _time_limit(timeout):

@@ -21,6 +21,8 @@ import math
 import pathlib
 import sys
 from collections.abc import Callable
+from contextlib import AbstractContextManager as ContextManager
+from contextlib import nullcontext
 from typing import TextIO
 
 from doorlog.errors import UsageError
@@ -118,7 +120,6 @@ def _learn(args: argparse.Namespace) -> int:
     reader = args.learn_formats.get(pathlib.PurePath(args.examples).suffix.lower())
     if reader is not None and not args.columns:
         return reader(args)
-    from doorlog.lfi.distributed import cluster_client
     from doorlog.lfi.sources import example_source
 
     if args.output:
@@ -126,7 +127,7 @@ def _learn(args: argparse.Namespace) -> int:
     examples = example_source(args.examples, args.columns, args.chunk_size,
                               stream=args.workers is not None or args.scheduler is not None)
     progress = Progress("EM", unit="it", quiet=args.quiet)
-    with cluster_client(args.scheduler, args.workers) as client:
+    with _cluster(args) as client:
         result = learn(args.model, examples, max_iter=args.max_iter,
                        min_improvement=args.min_improvement, seed=args.seed,
                        knowledge=args.knowledge or "bdd", strict=args.strict, client=client,
@@ -153,6 +154,16 @@ def _learn(args: argparse.Namespace) -> int:
     if not args.quiet:
         _summary(result, sys.stdout if args.output else sys.stderr)
     return 0
+
+
+def _cluster(args: argparse.Namespace) -> ContextManager:
+    """The cluster's client, or None in one process (without importing Dask's side,
+    or numpy, which a small job does not need)."""
+    if args.scheduler is None and args.workers is None:
+        return nullcontext()
+    from doorlog.lfi.distributed import cluster_client
+
+    return cluster_client(args.scheduler, args.workers)
 
 
 def _summary(result, stream: TextIO) -> None:

@@ -3,8 +3,9 @@
 Each observed atom gets an indicator variable constrained equal to it (see
 :class:`~doorlog.kc.formula.Formula`); an example's values enter as indicator
 weights, so every distinct example of a group is one row of a single
-batched, log-space pass (:mod:`doorlog.kc.flat`), and nothing is recompiled
-when the parameters change.
+log-space pass (:mod:`doorlog.lfi.passes`: plain Python for a small group,
+numpy batches for a big one), and nothing is recompiled when the parameters
+change.
 
 Expected counts.  A choice ``x`` of a learnable rule ``t::h :- B`` only
 matters where its body ``B`` holds, so (as ProbLog does) its count is
@@ -20,18 +21,23 @@ probabilities.
 from __future__ import annotations
 
 import copy
-from collections.abc import Hashable, Mapping
+import math
+from collections.abc import Hashable, Mapping, Sequence
 from dataclasses import dataclass, field
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from doorlog.compilation.cache import CircuitCache
 from doorlog.compilation.translate import ChoiceVariable, NoneVariable, ObservedVariable
 from doorlog.grounding.clausedb import Kind
 from doorlog.grounding.ground_program import GroundProgram
 from doorlog.kc.circuit import Circuit
+from doorlog.kc.plain import PlainCircuit
 from doorlog.lfi.parameters import Disjunction, Parameter
+from doorlog.lfi.passes import PLAIN_CELLS, Expected, Layout, Mask, PlainPass
 from doorlog.terms import Term
+
+if TYPE_CHECKING:  # numpy is imported only for a group too big for the plain pass
+    from doorlog.lfi.array_pass import ArrayPass
 
 
 @dataclass
@@ -68,20 +74,22 @@ class ExampleGroup:
 
     The group adds an auxiliary atom per learnable body to its own extension
     of the shared ground program (:meth:`GroundProgram.extended`), so groups
-    never see each other's atoms.
+    never see each other's atoms.  The per-row arithmetic is a pass's
+    (:mod:`doorlog.lfi.passes`), chosen by size unless ``backend`` names one.
     """
 
     def __init__(self, program: GroundProgram, literals: tuple[int, ...],
-                 rows: np.ndarray, multiplicity: np.ndarray, names: list[list[str]],
-                 parameters: Mapping[Hashable, Parameter], knowledge: str, cache: CircuitCache,
-                 prefer: str | None = None, atoms: tuple[Term, ...] = ()):
+                 rows: Sequence[Sequence[int]], multiplicity: Sequence[float],
+                 names: list[list[str]], parameters: Mapping[Hashable, Parameter],
+                 knowledge: str, cache: CircuitCache, prefer: str | None = None,
+                 atoms: tuple[Term, ...] = (), backend: str = "auto"):
         self.program = program.extended()
         self.atoms = atoms
         """The observed atoms, the columns of ``rows`` (``literals`` are theirs), to name
         them in messages (their literals if not given)."""
-        self.rows = rows
-        """(distinct examples, observed atoms): 1 true, 0 false, -1 not observed."""
-        self.multiplicity = multiplicity
+        self.rows = [tuple(row) for row in rows]
+        """Per distinct example, per observed atom: 1 true, 0 false, -1 not observed."""
+        self.multiplicity = [float(m) for m in multiplicity]
         self.names = names
         self.parameters = parameters
         bodies = self._body_literals(literals)
@@ -90,29 +98,50 @@ class ExampleGroup:
         self.circuit: Circuit = cache.compile(self.program, nodes, {"evidence": ()}, knowledge,
                                               literals + probes, prefer)
         self._plan = self._weight_plan(literals, bodies)
-        self._root = self.circuit.flat.roots["evidence"]
         self._literals = literals
-        self._counted = self._relevance()
+        self._counted = [(var, item) for var, item in enumerate(self._plan)
+                         if item.parameter is not None or item.none_of is not None]
+        self._pass = self._make_pass(backend)
 
-    def _relevance(self) -> np.ndarray:
-        """(rows, variables): whether a row's own ground program has the variable's choice.
+    def _make_pass(self, backend: str) -> PlainPass | ArrayPass:
+        plan = self._plan
+        layout = Layout(len(plan), len(self._literals),
+                        tuple((v, item.column) for v, item in enumerate(plan)
+                              if item.indicator and item.column is not None),
+                        tuple((v, item.in_group) for v, item in enumerate(plan)
+                              if not item.indicator),
+                        tuple((v, item.body) for v, item in self._counted))
+        counted = self._relevance()
+        if backend != "numpy":
+            nnf, roots = self.circuit.to_nnf()
+            plain = PlainCircuit(nnf, roots, len(plan))
+            if backend == "plain" or len(self.rows) * plain.edge_count <= PLAIN_CELLS:
+                return PlainPass(plain, "evidence", layout, self.rows, self.multiplicity,
+                                 counted)
+        from doorlog.lfi.array_pass import ArrayPass
+
+        return ArrayPass(self.circuit.flat, "evidence", layout, self.rows, self.multiplicity,
+                         counted)
+
+    def _relevance(self) -> list[tuple[bool, ...]] | None:
+        """Per row, per counted variable: whether the row's own ground program has its
+        choice (None: every row has every one).
 
         As in ProbLog, a ground instance counts for an example only if the
         example's observed atoms depend on it; rows that leave atoms out
         (a circuit shared by several observed-atom sets) skip the others.
         """
-        counted = np.ones((len(self.rows), len(self._plan)), dtype=bool)
-        observed = self.rows >= 0
-        if observed.all():
-            return counted
-        nodes_of = {}
-        for r, mask in enumerate(observed):
-            key = mask.tobytes()
-            if key not in nodes_of:
-                lits = [abs(lit) for lit, seen in zip(self._literals, mask, strict=True) if seen]
+        if not any(-1 in row for row in self.rows):
+            return None
+        counted_of: dict[tuple[bool, ...], tuple[bool, ...]] = {}
+        counted = []
+        for row in self.rows:
+            key = tuple(v >= 0 for v in row)
+            if key not in counted_of:
+                lits = [abs(lit) for lit, seen in zip(self._literals, key, strict=True) if seen]
                 relevant = set(self.program.relevant_nodes(lits))
-                nodes_of[key] = np.array([self._in(item, relevant) for item in self._plan])
-            counted[r] = nodes_of[key]
+                counted_of[key] = tuple(self._in(item, relevant) for _, item in self._counted)
+            counted.append(counted_of[key])
         return counted
 
     def _in(self, item: _Variable, relevant: set[int]) -> bool:
@@ -189,65 +218,47 @@ class ExampleGroup:
         members = self.program.groups[group].members
         return max(0.0, 1.0 - sum(self._probability(m) for m in members))
 
-    def log_weights(self, rows: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """Log weights (rows x variables) under the current parameter values, of
-        this group's rows or of other rows over the same atoms."""
-        rows = self.rows if rows is None else rows
-        n_rows, n_vars = len(rows), len(self._plan)
-        w1, w0 = np.ones((n_rows, n_vars)), np.ones((n_rows, n_vars))
+    def probabilities(self) -> list[float]:
+        """Per formula variable, the probability of its choice under the current
+        parameter values (0 for indicators, which the rows weigh)."""
+        p = [0.0] * len(self._plan)
         for var, item in enumerate(self._plan):
-            if item.indicator:
-                if item.column is not None:
-                    observed = rows[:, item.column]
-                    w1[:, var], w0[:, var] = observed != 0, observed != 1
-                continue
-            p = self._none_probability(item.none_of) if item.none_of is not None \
-                else self._probability(item.choice)
-            w1[:, var], w0[:, var] = p, (1.0 if item.in_group else 1.0 - p)
-        with np.errstate(divide="ignore"):
-            return np.log(w1), np.log(w0)
+            if item.none_of is not None:
+                p[var] = self._none_probability(item.none_of)
+            elif not item.indicator:
+                p[var] = self._probability(item.choice)
+        return p
 
     def expectations(self, counts: Counts,
-                     disjunctions: Mapping[Hashable, Disjunction]) -> np.ndarray | None:
+                     disjunctions: Mapping[Hashable, Disjunction]) -> Mask | None:
         """Add this group's expected counts; or, if some rows are impossible under
         the current parameters, add nothing and return which (a boolean mask)."""
-        log_z, marginals = self.circuit.flat.log_marginals(*self.log_weights(), self._root)
-        impossible = ~np.isfinite(log_z)
-        if impossible.any():
-            return impossible
-        weight = self.multiplicity
-        counts.log_likelihood += float(weight @ log_z)
-        for var, item in enumerate(self._plan):
-            if item.parameter is None and item.none_of is None:
-                continue
-            weight = self.multiplicity * self._counted[:, var]
-            p_true = marginals[:, var]
-            p = self._none_probability(item.none_of) if item.none_of is not None \
-                else self.parameters[item.parameter].value
-            if item.body is None:
-                hits, support = float(weight @ p_true), float(weight.sum())
-            else:
-                body = marginals[:, item.body]
-                hits = float(weight @ np.maximum(0.0, p_true - p * (1.0 - body)))
-                support = float(weight @ body)
+        p = self.probabilities()
+        found = self._pass.expected(p)
+        if not isinstance(found, Expected):
+            return found
+        counts.log_likelihood += found.log_likelihood
+        for (var, item), hits, support in zip(self._counted, found.hits, found.support,
+                                              strict=True):
             if item.none_of is None:
                 counts.add(item.parameter, hits, support)
             else:
-                self._share_none(counts, item.none_of, hits, p, disjunctions)
+                self._share_none(counts, item.none_of, hits, p[var], disjunctions)
         return None
 
-    def impossible_reasons(self, rows: np.ndarray) -> list[tuple[str, str]]:
+    def impossible_reasons(self, rows: Mask) -> list[tuple[str, str]]:
         """(example, why) for each example of the rows in a mask: the first observed
         atom (in column order) that the earlier ones make impossible, found by
         weighing each row's growing prefixes of observations."""
         found = []
-        for i in np.flatnonzero(rows):
-            observed = np.flatnonzero(self.rows[i] >= 0)
-            prefixes = np.full((len(observed), self.rows.shape[1]), -1, dtype=np.int8)
-            for k, column in enumerate(observed):
-                prefixes[k:, column] = self.rows[i, column]
-            log_z = self.circuit.flat.log_wmc(*self.log_weights(prefixes), ["evidence"])[:, 0]
-            k = int(np.flatnonzero(~np.isfinite(log_z))[0])
+        p = self.probabilities()
+        for i in (i for i, bad in enumerate(rows) if bad):
+            row = self.rows[i]
+            observed = [c for c, v in enumerate(row) if v >= 0]
+            prefixes = [tuple(v if c in observed[:k + 1] else -1 for c, v in enumerate(row))
+                        for k in range(len(observed))]
+            log_z = self._pass.log_counts(prefixes, p)
+            k = log_z.index(-math.inf)
             given = [self._observed(i, c) for c in observed[:k]]
             why = f"{self._observed(i, observed[k])} has probability 0" + (
                 f" given {', '.join(given)}" if given else "")
@@ -257,17 +268,18 @@ class ExampleGroup:
     def _observed(self, row: int, column: int) -> str:
         """An observation as a literal: ``a`` or ``\\+a``."""
         atom = self.atoms[column] if self.atoms else f"literal {self._literals[column]}"
-        return ("" if self.rows[row, column] else "\\+") + str(atom)
+        return ("" if self.rows[row][column] else "\\+") + str(atom)
 
-    def without(self, rows: np.ndarray) -> ExampleGroup | None:
+    def without(self, rows: Mask) -> ExampleGroup | None:
         """This group without the rows in a mask (None if no row is left)."""
-        keep = ~rows
-        if not keep.any():
+        keep = [not bad for bad in rows]
+        if not any(keep):
             return None
         group = copy.copy(self)
-        group.rows, group.multiplicity = self.rows[keep], self.multiplicity[keep]
-        group._counted = self._counted[keep]
+        group.rows = [row for row, k in zip(self.rows, keep, strict=True) if k]
+        group.multiplicity = [m for m, k in zip(self.multiplicity, keep, strict=True) if k]
         group.names = [names for names, k in zip(self.names, keep, strict=True) if k]
+        group._pass = self._pass.without(keep)
         return group
 
     def _share_none(self, counts: Counts, group: int, hits: float, p_none: float,

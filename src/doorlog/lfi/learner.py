@@ -28,8 +28,6 @@ from collections.abc import Callable, Hashable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-
 from doorlog.compilation.cache import CircuitCache
 from doorlog.errors import DoorlogError, InconsistentEvidenceError, UnknownClause, UsageError
 from doorlog.grounding.engine import Grounder
@@ -37,6 +35,7 @@ from doorlog.grounding.ground_program import CERTAIN
 from doorlog.lfi.examples import Example, examples_from_mappings, read_examples
 from doorlog.lfi.groups import Counts, ExampleGroup
 from doorlog.lfi.parameters import Disjunction, Parameter, Tunables, learnt_text, normalise
+from doorlog.lfi.passes import BACKENDS, Mask
 from doorlog.lfi.sources import ExampleSource, distinct_examples
 from doorlog.program import Program
 from doorlog.terms import Term
@@ -87,7 +86,8 @@ def learn(program: Program | str | Path, examples: Iterable[Example | Mapping] |
           knowledge: str = "bdd", strict: bool = False, normalize: bool = True,
           stop: str = "likelihood",
           progress: Progress | None = None, prefer: str | None = None,
-          cache: CircuitCache | None = None, client=None) -> LearnResult:
+          cache: CircuitCache | None = None, client=None,
+          backend: str = "auto") -> LearnResult:
     """Learn the ``t(...)`` parameters of ``program`` from ``examples`` by EM.
 
     ``program`` is a :class:`Program` or a path; ``examples`` a path to an
@@ -98,13 +98,17 @@ def learn(program: Program | str | Path, examples: Iterable[Example | Mapping] |
     again from other examples of the same shape compiles nothing).
     ``examples`` may also be an :class:`~doorlog.lfi.sources.ExampleSource`
     (read in chunks); with a ``dask.distributed`` ``client``, the E-step runs
-    on its workers (:mod:`doorlog.lfi.distributed`).
+    on its workers (:mod:`doorlog.lfi.distributed`).  ``backend`` is how the
+    E-step is evaluated (:mod:`doorlog.lfi.passes`): ``"auto"`` by size,
+    ``"plain"`` (Python) or ``"numpy"``; on a cluster always numpy.
     """
     if isinstance(max_iter, bool) or not isinstance(max_iter, int) or max_iter < 0:
         raise UsageError(f"max_iter must be a whole number of 0 or more, not {max_iter!r}")
     if not (0.0 <= min_improvement < math.inf or min_improvement == -math.inf):
         raise UsageError(f"min_improvement must be a finite number of 0 or more (or -inf: "
                          f"all max_iter iterations), not {min_improvement!r}")
+    if backend not in BACKENDS:
+        raise UsageError(f"backend must be one of {', '.join(BACKENDS)}, not {backend!r}")
     if stop not in STOPPING:
         raise UsageError(f"stop must be one of {', '.join(STOPPING)}, not {stop!r}")
     if not isinstance(program, Program):
@@ -117,7 +121,8 @@ def learn(program: Program | str | Path, examples: Iterable[Example | Mapping] |
     started = time.perf_counter()
     groups, skipped = _example_groups(program, examples, tunables, knowledge,
                                       strict, prefer,
-                                      program.circuits if cache is None else cache)
+                                      program.circuits if cache is None else cache,
+                                      backend if client is None else "numpy")
     estep = _expectations if client is None else _dask_estep(client, groups, disjunctions)
     compile_seconds = time.perf_counter() - started
     trace: list[float] = []
@@ -172,9 +177,8 @@ def _as_examples(examples) -> list[Example]:
 
 
 def _example_groups(program: Program, examples: list[Example], tunables: Tunables,
-                    knowledge: str,
-                    strict: bool, prefer: str | None,
-                    cache: CircuitCache) -> tuple[list[ExampleGroup], list[Skipped]]:
+                    knowledge: str, strict: bool, prefer: str | None, cache: CircuitCache,
+                    backend: str) -> tuple[list[ExampleGroup], list[Skipped]]:
     """Ground every observed atom once; group the examples by their observed atoms."""
     grounder = Grounder(program.db, learnable=tunables)
     literal: dict[Term, int | None] = {}
@@ -197,15 +201,14 @@ def _example_groups(program: Program, examples: list[Example], tunables: Tunable
     grounder.program.check_groups()
     groups: list[ExampleGroup] = []
     for atoms, patterns in _merged(grounder, by_atoms, literal).items():
-        rows = np.array([[-1 if v is None else int(v) for v in p] for p in patterns],
-                        dtype=np.int8).reshape(len(patterns), len(atoms))
+        rows = [tuple(-1 if v is None else int(v) for v in p) for p in patterns]
         names = [[e.name for e in same] for same in patterns.values()]
-        multiplicity = np.array([sum(e.weight for e in same) for same in patterns.values()],
-                                dtype=float)
+        multiplicity = [sum(e.weight for e in same) for same in patterns.values()]
         literals = tuple(literal[a] for a in atoms)
         prefer = groups[-1].circuit.order if groups else prefer  # groups are alike
         groups.append(ExampleGroup(grounder.program, literals, rows, multiplicity, names,
-                                   tunables.parameters, knowledge, cache, prefer, atoms))
+                                   tunables.parameters, knowledge, cache, prefer, atoms,
+                                   backend))
     return groups, skipped
 
 
@@ -325,7 +328,7 @@ def _dask_estep(client, groups: list[ExampleGroup],
 
 def _first_impossible(groups: list[ExampleGroup], counts: Counts,
                       disjunctions: Mapping[Hashable, Disjunction]
-                      ) -> tuple[int, np.ndarray] | None:
+                      ) -> tuple[int, Mask] | None:
     """Add each group's counts to ``counts`` up to the first group with impossible
     rows: then (its position, the rows)."""
     for position, group in enumerate(groups):

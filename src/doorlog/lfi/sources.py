@@ -22,14 +22,15 @@ from __future__ import annotations
 import csv
 from collections.abc import Iterable, Iterator
 from pathlib import Path
-from typing import Protocol, runtime_checkable
-
-import numpy as np
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 from doorlog.errors import DoorlogError, InvalidFileError
 from doorlog.lfi.examples import Example, block_example
 from doorlog.parser import parse_term
 from doorlog.terms import Term, is_ground
+
+if TYPE_CHECKING:  # numpy is imported by the table readers only: a learner reading an
+    import numpy as np  # evidence file may never need it
 
 CHUNK = 50_000
 """Examples (rows) per chunk by default."""
@@ -126,6 +127,8 @@ class ColumnSource:
 
     def _csv(self) -> Iterator[tuple[list[str], np.ndarray, int]]:
         """(header, values, line of the first row) per chunk."""
+        import numpy as np
+
         try:
             with self.path.open(encoding="utf-8", newline="") as handle:
                 reader = csv.reader(handle)
@@ -149,6 +152,8 @@ class ColumnSource:
             raise InvalidFileError(f"Cannot read examples file {self.path}: {error}") from None
 
     def _parquet(self) -> Iterator[tuple[list[str], np.ndarray, int]]:
+        import numpy as np
+
         try:
             import pyarrow.parquet as pq
         except ImportError:
@@ -191,6 +196,8 @@ CODES = {"true": 1, "false": 0, "": -1}
 
 def _coded(cells: np.ndarray, first: int, where) -> np.ndarray:
     """Text cells as codes: 1 true, 0 false, -1 not observed."""
+    import numpy as np
+
     codes = np.full(cells.shape, -2, dtype=np.int8)
     for text, code in CODES.items():
         codes[cells == text] = code
@@ -199,6 +206,7 @@ def _coded(cells: np.ndarray, first: int, where) -> np.ndarray:
 
 
 def _column_codes(column, first: int, where) -> np.ndarray:
+    import numpy as np
     import pyarrow as pa
 
     if pa.types.is_boolean(column.type):
@@ -210,6 +218,8 @@ def _column_codes(column, first: int, where) -> np.ndarray:
 
 
 def _check(codes: np.ndarray, cells: np.ndarray, first: int, where) -> None:
+    import numpy as np
+
     bad = np.argwhere(codes == -2)
     if len(bad):
         row, column = bad[0]
@@ -219,6 +229,8 @@ def _check(codes: np.ndarray, cells: np.ndarray, first: int, where) -> None:
 
 def _distinct_rows(values: np.ndarray, first: int, atoms: list[Term], where) -> list[Example]:
     """The distinct rows of a chunk as examples weighted by their count."""
+    import numpy as np
+
     if not len(values):
         return []
     unique, index, counts = np.unique(values, axis=0, return_index=True, return_counts=True)
