@@ -60,24 +60,38 @@ class _Gates:
 
 
 @dataclass
+class _Edges:
+    """Edges parent -> child, in some order."""
+
+    parents: np.ndarray
+    children: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.children)
+
+
+@dataclass
 class _Incoming:
     """The edges into the nodes of one height, for the downward pass.
 
     Edges from ANDs pass their parent's flow on unchanged; edges from ORs
-    pass the child's share of the parent's value.  Children with one parent
-    are assigned directly; the edges of shared children are sorted by child
-    and summed per segment.
+    pass the child's share of the parent's value, the only ones that need an
+    ``exp``.  Edges into negative literals are left out: nothing reads their
+    flow.  Children with one parent are assigned directly; the edges of
+    shared children are sorted by child and summed per segment.
     """
 
-    single_children: np.ndarray
-    single_parents: np.ndarray
-    single_from_or: np.ndarray
+    single_from_and: _Edges
+    single_from_or: _Edges
     shared_children: np.ndarray
     """The distinct children with several parents, in the order of their segments."""
-    shared_parents: np.ndarray
-    shared_edge_children: np.ndarray
-    shared_from_or: np.ndarray
     offsets: np.ndarray
+    shared_edges: int
+    shared_from_and: _Edges
+    shared_from_or: _Edges
+    shared_and_at: np.ndarray
+    """Positions of ``shared_from_and``'s edges among the shared edges (sorted by child)."""
+    shared_or_at: np.ndarray
 
 
 class FlatCircuit:
@@ -141,10 +155,12 @@ class FlatCircuit:
         return levels, heights
 
     def _make_incoming(self, heights: np.ndarray) -> list[_Incoming]:
-        """Per height, from the top down: every edge, grouped by its child."""
+        """Per height, from the top down: the edges into its nodes, grouped by child."""
         parents = np.repeat(np.arange(self.node_count), np.diff(self.starts))
         children = self.child_index
         in_degree = np.bincount(children, minlength=self.node_count)
+        live = self.kinds[children] != LIT_FALSE
+        parents, children = parents[live], children[live]
         order = np.lexsort((children, -heights[children]))
         parents, children = parents[order], children[order]
         child_heights = heights[children]
@@ -155,10 +171,15 @@ class FlatCircuit:
         for i in range(top):
             p, c = parents[cuts[i]:cuts[i + 1]], children[cuts[i]:cuts[i + 1]]
             single = in_degree[c] == 1
-            ps, cs = p[~single], c[~single]
+            from_and = self.kinds[p] == AND
+            ps, cs, shared_and = p[~single], c[~single], from_and[~single]
             distinct, offsets = np.unique(cs, return_index=True)
-            groups.append(_Incoming(c[single], p[single], self.kinds[p[single]] != AND,
-                                    distinct, ps, cs, self.kinds[ps] != AND, offsets))
+            groups.append(_Incoming(
+                _Edges(p[single & from_and], c[single & from_and]),
+                _Edges(p[single & ~from_and], c[single & ~from_and]),
+                distinct, offsets, len(cs),
+                _Edges(ps[shared_and], cs[shared_and]), _Edges(ps[~shared_and], cs[~shared_and]),
+                np.flatnonzero(shared_and), np.flatnonzero(~shared_and)))
         return groups
 
     # --- evaluation --------------------------------------------------------------------
@@ -366,13 +387,16 @@ class FlatCircuit:
         flow = np.zeros(values.shape)
         flow[root] = 1.0
         for group in self._incoming:
-            c, p = group.single_children, group.single_parents
-            if len(c):
-                flow[c] = flow[p] * _share(values, p, c, group.single_from_or)
-            c, p = group.shared_edge_children, group.shared_parents
-            if len(c):
-                flow[group.shared_children] = np.add.reduceat(
-                    flow[p] * _share(values, p, c, group.shared_from_or), group.offsets, axis=0)
+            if len(group.single_from_and):
+                flow[group.single_from_and.children] = flow[group.single_from_and.parents]
+            if len(group.single_from_or):
+                flow[group.single_from_or.children] = _or_flow(values, flow,
+                                                               group.single_from_or)
+            if len(group.shared_children):
+                edges = np.empty((group.shared_edges, *flow.shape[1:]))
+                edges[group.shared_and_at] = flow[group.shared_from_and.parents]
+                edges[group.shared_or_at] = _or_flow(values, flow, group.shared_from_or)
+                flow[group.shared_children] = np.add.reduceat(edges, group.offsets, axis=0)
             flow[root] = 1.0
         return flow
 
@@ -397,10 +421,8 @@ def _draw(block: np.ndarray, parents: np.ndarray, rows: int,
     return picked
 
 
-def _share(values: np.ndarray, parents: np.ndarray, children: np.ndarray,
-           from_or: np.ndarray) -> np.ndarray:
-    """exp(child - parent) on edges from ORs, 1 on edges from ANDs."""
-    if not from_or.any():
-        return np.ones((len(parents), 1))
-    shares: np.ndarray = np.exp((values[children] - values[parents]) * from_or[:, None])
+def _or_flow(values: np.ndarray, flow: np.ndarray, edges: _Edges) -> np.ndarray:
+    """What edges from ORs pass on: the parent's flow times exp(child - parent)."""
+    shares: np.ndarray = flow[edges.parents] * np.exp(values[edges.children]
+                                                      - values[edges.parents])
     return shares
