@@ -53,7 +53,6 @@ class PlainCircuit:
             else:
                 assert kind in (AND, OR)
                 self._gates.append((new[node], kind == AND, tuple(new[c] for c in children)))
-        self.edge_count = sum(len(children) for _, _, children in self._gates)
 
     def log_marginals(self, log_w1: Sequence[Sequence[float]], log_w0: Sequence[Sequence[float]],
                       root: int) -> tuple[list[float], list[list[float]]]:

@@ -112,12 +112,10 @@ class ExampleGroup:
                               if not item.indicator),
                         tuple((v, item.body) for v, item in self._counted))
         counted = self._relevance()
-        if backend != "numpy":
-            nnf, roots = self.circuit.to_nnf()
-            plain = PlainCircuit(nnf, roots, len(plan))
-            if backend == "plain" or len(self.rows) * plain.edge_count <= PLAIN_CELLS:
-                return PlainPass(plain, "evidence", layout, self.rows, self.multiplicity,
-                                 counted)
+        if backend == "plain" or (backend == "auto" and len(self.rows)
+                                  * self.circuit.size().edges <= PLAIN_CELLS):
+            plain = PlainCircuit(*self.circuit.to_nnf(), len(plan))
+            return PlainPass(plain, "evidence", layout, self.rows, self.multiplicity, counted)
         from doorlog.lfi.array_pass import ArrayPass
 
         return ArrayPass(self.circuit.flat, "evidence", layout, self.rows, self.multiplicity,

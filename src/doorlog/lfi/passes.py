@@ -17,11 +17,13 @@ Two passes compute exactly this: :class:`PlainPass` here, row by row over a
 :class:`~doorlog.kc.plain.PlainCircuit`, and
 :class:`~doorlog.lfi.array_pass.ArrayPass`, all rows at once over a
 :class:`~doorlog.kc.flat.FlatCircuit`.  Decision: a job of at most
-``PLAIN_CELLS`` cells (rows x circuit edges) takes the plain pass; numpy's
-fixed cost per call (and ~0.2 s to import it) outweighs its speed below
-that size, and a small ``doorlog lfi`` then never imports numpy.  Both do
-the same arithmetic in the same order where it matters, so their learnt
-weights agree to rounding (tests force each).
+``PLAIN_CELLS`` cells (rows x the circuit's edges, :meth:`Circuit.size
+<doorlog.kc.circuit.Circuit.size>`: a BDD's, whose NNF has 1-2.5 times
+as many) takes the plain pass; numpy's fixed cost per call (and ~0.2 s to
+import it) outweighs its speed below that size, and a small ``doorlog lfi``
+then never imports numpy.  Both do the same arithmetic in the same order
+where it matters, so their learnt weights agree to rounding (tests force
+each).
 """
 
 from __future__ import annotations
@@ -32,8 +34,9 @@ from dataclasses import dataclass
 
 from doorlog.kc.plain import PlainCircuit
 
-PLAIN_CELLS = 4000
-"""Largest rows x circuit edges evaluated by the plain pass (by default)."""
+PLAIN_CELLS = 2000
+"""Largest rows x circuit edges evaluated by the plain pass (by default): where the
+two passes took about as long per E-step (see benchmarks/README.md)."""
 
 BACKENDS = ("auto", "plain", "numpy")
 """How a learner evaluates its E-step: by size, always plain, always numpy."""
