@@ -104,6 +104,8 @@ class ExampleGroup:
         self._pass = self._make_pass(backend)
 
     def _make_pass(self, backend: str) -> PlainPass | ArrayPass:
+        """The pass over this group's rows: plain up to ``PLAIN_CELLS`` rows x circuit
+        edges (``"auto"``), or the one ``backend`` names."""
         plan = self._plan
         layout = Layout(len(plan), len(self._literals),
                         tuple((v, item.column) for v, item in enumerate(plan)
