@@ -144,6 +144,22 @@ def test_rule_choices_go_below_the_findall_choices_they_depend_on(n: int, order:
     assert answers["g"] == pytest.approx(1 - (1 - 0.25 * 0.25) ** n, abs=1e-12)
 
 
+def test_a_topic_shared_by_many_words_dominates_no_word_rule() -> None:
+    """A noisy-or: each word's rules, one per topic, stay together (hung below their
+    topics, every word spread over the whole order and the BDD of all words grew
+    past a hundred thousand nodes)."""
+    topics, words = 4, 12
+    text = "".join(f"0.3::class(t{t}).\n" for t in range(topics)) + "".join(
+        f"0.1::word(w{w}).\n" + "".join(f"0.{t + 2}::word(w{w}) :- class(t{t}).\n"
+                                          for t in range(topics))
+        for w in range(words))
+    every = tuple(f"word(w{w})" for w in range(words))
+    answers = bdd_answers(text, {"all": every}, "deepest")
+    expected = Program.from_string(text + "q :- " + ", ".join(every) + ".\n").query(
+        ["q"], knowledge="ddnnf")
+    assert answers["all"] == pytest.approx(expected["q"], rel=1e-9)
+
+
 def test_the_issues_findall_program_through_a_cycle_compiles_small() -> None:
     """Issue 12's 9-line program: both r10 rules need b0, so P(b0 | r10(2)) = 1."""
     text = """d(1). d(2). d(3).

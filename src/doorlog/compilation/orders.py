@@ -29,6 +29,7 @@ Every order keeps the heads of one annotated disjunction adjacent.
 from __future__ import annotations
 
 from collections import Counter, deque
+from collections.abc import Collection, Mapping
 
 from doorlog.errors import InvalidArgument
 from doorlog.grounding.ground_program import GroundProgram
@@ -216,7 +217,13 @@ def _below_dominators(program: GroundProgram, nodes: list[int],
     """``sequence`` with each choice moved just below the choices that dominate it.
 
     A choice ``a`` *dominates* ``b`` if every body ``b`` occurs in has ``a``
-    too, and ``a`` occurs in more bodies.  A disjunction of bodies is narrow
+    too, and ``a`` occurs in more bodies of that body's atom (one disjunction)
+    or, for a head of an annotated disjunction, in more bodies overall (a
+    naive-Bayes class above its features' rules).  A probabilistic fact shared
+    by the rules of many atoms, as a topic by its words in a noisy-or,
+    dominates nothing there: hanging each word's rules below their own topics
+    would spread every word over the whole order, while what hangs below an
+    AD head follows the whole group, in order.  A disjunction of bodies is narrow
     when the dominating choices are decided first: below them each body is
     a few choices away from true.  Above them, the BDD must remember which
     dominated choices hold until the dominating ones say which body matters.
@@ -234,24 +241,24 @@ def _below_dominators(program: GroundProgram, nodes: list[int],
     Choices of an annotated disjunction are not moved, and what hangs below
     one of them follows the whole group.
     """
-    bodies = [members for members in _body_choices(program, nodes) if len(members) > 1]
-    occurrences = Counter(member for members in bodies for member in members)
+    bodies = [(atom, members) for atom, members in _body_choices(program, nodes)
+              if len(members) > 1]
+    occurrences = Counter(member for _, members in bodies for member in members)
+    within = Counter((atom, member) for atom, members in bodies for member in members)
+    in_group = {member for _, members in bodies for member in members
+                if program.choices[member].group is not None}
     dominators: dict[int, set[int]] = {}
-    for members in bodies:
-        inside = set(members)
-        more: set[int] = set()  # the members seen so far, which occur more often
-        pending: list[int] = []  # members of the current occurrence count
-        for member in sorted(members, key=occurrences.__getitem__, reverse=True):
-            if pending and occurrences[pending[0]] > occurrences[member]:
-                more.update(pending)
-                pending.clear()
-            pending.append(member)
-            if program.choices[member].group is not None:
+    for atom, members in bodies:
+        same_atom = _more_frequent(members, {m: within[atom, m] for m in members}, members)
+        by_group = _more_frequent(members, occurrences, in_group)
+        for member in members:
+            if member in in_group:
                 continue
+            above = same_atom[member] | by_group[member]
             if member in dominators:
-                dominators[member] &= inside
+                dominators[member] &= above
             else:
-                dominators[member] = set(more)
+                dominators[member] = above
     if not any(dominators.values()):
         return sequence
     rank = {node: i for i, node in enumerate(sequence)}
@@ -271,15 +278,31 @@ def _below_dominators(program: GroundProgram, nodes: list[int],
     return sorted(sequence, key=key.__getitem__)
 
 
-def _body_choices(program: GroundProgram, nodes: list[int]) -> list[list[int]]:
-    """Per body of the atoms among ``nodes``, the choices it tests (through wrappers)."""
+def _more_frequent(members: list[int], count: Mapping[int, int],
+                   eligible: Collection[int]) -> dict[int, set[int]]:
+    """Per member, the ``eligible`` members that ``count`` more often."""
+    above: dict[int, set[int]] = {}
+    more: set[int] = set()
+    pending: list[int] = []  # members of the current count
+    for member in sorted(members, key=count.__getitem__, reverse=True):
+        if pending and count[pending[0]] > count[member]:
+            more.update(m for m in pending if m in eligible)
+            pending.clear()
+        pending.append(member)
+        above[member] = set(more)
+    return above
+
+
+def _body_choices(program: GroundProgram, nodes: list[int]) -> list[tuple[int, list[int]]]:
+    """Per body of the atoms among ``nodes``, its atom and the choices it tests (through
+    wrappers)."""
     found = []
     for atom in nodes:
         if atom in program.choices:
             continue
         for body in program.bodies[atom]:
             members = dict.fromkeys(wrapped_node(program.bodies, abs(lit)) for lit in body)
-            found.append([m for m in members if m in program.choices])
+            found.append((atom, [m for m in members if m in program.choices]))
     return found
 
 
