@@ -156,6 +156,19 @@ def test_two_observations_of_one_ground_atom_that_disagree_make_an_example_impos
     assert result.weights == pytest.approx({"d": 1.0, "c": 1.0}, abs=1e-12)
 
 
+def test_numpy_booleans_are_truth_values_and_other_values_are_errors():
+    import numpy as np
+
+    # a pandas row of a boolean column holds numpy booleans: c true in 3 of 4
+    examples = [{"c": np.True_}, {"c": np.bool_(False)}, {"c": np.True_}, {"c": True}]
+    assert learn(Program.from_string("t(_)::c."), examples).weights == pytest.approx(
+        {"c": 0.75}, abs=1e-9)
+    for value in (np.int64(1), 1, 1.0, "true", None):
+        with pytest.raises(DoorlogError, match=r"Example 2: the value of c must be True or "
+                           r"False, not "):
+            learn(Program.from_string("t(_)::c."), [{"c": True}, {"c": value}])
+
+
 def test_unknown_atom_in_an_example_is_an_error():
     with pytest.raises(DoorlogError, match="No clauses found for 'nope/0'"):
         learn(Program.from_string("t(_)::a."), [{"nope": True}])

@@ -17,6 +17,8 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from doorlog.errors import DoorlogError, InvalidFileError, Location
 from doorlog.parser import parse_program, parse_term
 from doorlog.terms import Term, Term_, is_ground
@@ -145,7 +147,11 @@ def _checked_atom(atom: Term_, location: Location | None) -> Term:
 
 
 def examples_from_mappings(items: Iterable[Mapping[str | Term, bool]]) -> list[Example]:
-    """Examples given in Python: one mapping from atom to truth value per example."""
+    """Examples given in Python: one mapping from atom to truth value per example.
+
+    A value is a ``bool`` or numpy's boolean scalar (what a pandas row of a
+    boolean column holds); anything else, 0 and 1 included, is an error
+    rather than a guess at its truth."""
     examples = []
     parsed: dict[str, Term_] = {}  # examples repeat their atoms: parse each text once
     for number, mapping in enumerate(items, start=1):
@@ -154,9 +160,9 @@ def examples_from_mappings(items: Iterable[Mapping[str | Term, bool]]) -> list[E
             if isinstance(atom, str) and atom not in parsed:
                 parsed[atom] = parse_term(atom)
             term = parsed[atom] if isinstance(atom, str) else atom
-            if not isinstance(value, bool):
+            if not isinstance(value, bool | np.bool_):
                 raise DoorlogError(f"Example {number}: the value of {atom} must be True or "
                                    f"False, not {value!r}")
-            observations.append((_checked_atom(term, None), value))
+            observations.append((_checked_atom(term, None), bool(value)))
         examples.append(Example(tuple(observations), f"example {number}"))
     return examples
