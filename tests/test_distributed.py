@@ -9,6 +9,8 @@ from __future__ import annotations
 import json
 import os
 import signal
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -165,21 +167,60 @@ def test_cli_workers_start_a_local_cluster_and_learn_the_same(tmp_path, capsys):
     assert got["weights"] == pytest.approx(expected["weights"], abs=1e-12, rel=0)
 
 
-def test_a_worker_killed_mid_learning_changes_nothing():
+def test_local_workers_get_malloc_thresholds_for_the_e_steps_arrays():
+    from doorlog.lfi.distributed import MALLOC, cluster_client
+
+    # Dask's default MALLOC_TRIM_THRESHOLD_ (64 kB) makes every temporary array of
+    # the E-step a fresh mapping; a cluster started before (this module's) leaves
+    # it in os.environ
+    with distributed.LocalCluster(n_workers=1, dashboard_address=":0"):
+        pass
+    with cluster_client(workers=1) as client:
+        found = client.run(lambda: {k: os.environ.get(k) for k in MALLOC})
+    assert list(found.values()) == [{k: str(v) for k, v in MALLOC.items()}]
+
+
+def test_a_worker_killed_during_an_e_step_changes_nothing(monkeypatch, tmp_path):
+    import doorlog.lfi.distributed as dist
+
     examples = rows()
     expected = learn(Program.from_string(MODEL), examples, max_iter=12)
+    marker = tmp_path / "started"
+
+    def doomed(part, values):
+        """The first part's task of the doomed E-step says which process runs it and
+        waits to be killed; every other (and its rerun) just counts."""
+        from doorlog.lfi import distributed
+
+        try:
+            with open(marker, "x") as handle:
+                handle.write(str(os.getpid()))
+        except FileExistsError:
+            return distributed._part_counts(part, values)
+        for _ in range(600):  # the test fails (nothing killed) rather than hang
+            time.sleep(0.1)
+        return distributed._part_counts(part, values)
+
+    def doom_the_next_e_step(iteration, _):
+        if iteration == 1:  # after the E-steps of iterations 0 and 1
+            monkeypatch.setattr(dist, "_part_counts", doomed)
+
+    killed = []
+
+    def killer():
+        while not marker.exists() or not marker.read_text():
+            time.sleep(0.05)
+        killed.append(int(marker.read_text()))
+        os.kill(killed[0], signal.SIGKILL)
+
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=":0") as cluster, \
             distributed.Client(cluster) as client:
-        killed = []
-
-        def kill(iteration, _):
-            if iteration == 3:
-                pid = next(iter(client.run(os.getpid).values()))
-                os.kill(pid, signal.SIGKILL)
-                killed.append(pid)
-
+        workers = set(client.run(os.getpid).values())
+        thread = threading.Thread(target=killer, daemon=True)
+        thread.start()
         result = learn(Program.from_string(MODEL), examples, max_iter=12, client=client,
-                       progress=kill)
-    assert killed
+                       progress=doom_the_next_e_step)
+        thread.join(timeout=1)
+    assert len(killed) == 1 and killed[0] in workers  # a worker, mid-task
     assert_same(result, expected)

@@ -18,6 +18,7 @@ the learnt weights agree to rounding (~1e-15), not bit for bit.
 from __future__ import annotations
 
 import copy
+import os
 import pickle
 import uuid
 from collections.abc import Hashable, Iterator, Mapping, Sequence
@@ -56,7 +57,15 @@ def distributed_module():
 def cluster_client(scheduler: str | None = None, workers: int | None = None) -> Iterator:
     """A client of the cluster at ``scheduler``, or of a ``LocalCluster`` of
     ``workers`` single-threaded worker processes started and stopped here;
-    None (one process) if neither is given."""
+    None (one process) if neither is given.
+
+    The local workers start with malloc settings of their own
+    (:data:`MALLOC`), not Dask's default ``MALLOC_TRIM_THRESHOLD_`` of 64 kB:
+    that turns off glibc's adaptive mmap threshold, so every temporary array
+    of the E-step's passes (hundreds of kB to some MB each) was mapped and
+    unmapped afresh, page faults and all, and a worker's E-step ran at about
+    half the speed of the same E-step in one process.  A cluster of one's
+    own wants the same settings in its workers' environment."""
     if scheduler is None and workers is None:
         yield None
         return
@@ -65,10 +74,35 @@ def cluster_client(scheduler: str | None = None, workers: int | None = None) -> 
         with distributed.Client(scheduler) as client:
             yield client
         return
-    with distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
-                                  dashboard_address=":0") as cluster, \
+    with _environ({k: str(v) for k, v in MALLOC.items()}), \
+            distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
+                                     dashboard_address=":0") as cluster, \
             distributed.Client(cluster) as client:
         yield client
+
+
+MALLOC = {"MALLOC_MMAP_THRESHOLD_": 1 << 25, "MALLOC_TRIM_THRESHOLD_": 1 << 26}
+"""glibc's malloc for the workers: arrays below 32 MB (the E-step's temporaries)
+from the heap, and the heap's free top kept up to 64 MB, as glibc's adaptive
+thresholds settle by themselves.  Set in ``os.environ`` while the cluster
+runs, which the workers inherit: Dask's nanny lets the environment beat its
+configuration, and a LocalCluster started earlier in this process leaves
+Dask's value there."""
+
+
+@contextmanager
+def _environ(values: Mapping[str, str]) -> Iterator[None]:
+    """``os.environ`` with ``values`` inside the block, as it was after it."""
+    saved = {name: os.environ.get(name) for name in values}
+    os.environ.update(values)
+    try:
+        yield
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
 
 
 @dataclass(frozen=True)
