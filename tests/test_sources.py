@@ -82,6 +82,19 @@ def test_learning_from_a_column_csv_is_learning_in_memory(tmp_path, in_memory, c
     assert_same(learn(Program.from_string(MODEL), ColumnSource(path, chunk)), in_memory)
 
 
+@pytest.mark.parametrize("chunk", [1, 4, 1000])
+def test_a_tables_distinct_rows_come_in_the_order_they_first_occur(tmp_path, chunk):
+    path = tmp_path / "ex.csv"
+    path.write_text(csv_text(rows()))
+    expected: dict[tuple, list] = {}  # by hand: the first line of each row, and its count
+    for line, row in enumerate(rows(), start=2):
+        expected.setdefault(tuple(row.items()), [f"{path}:{line}", 0])[1] += 1
+    got = [(tuple((str(a), v) for a, v in e.observations), e.name, e.weight)
+           for e in ColumnSource(path, chunk).distinct()]
+    assert got == [(row, name, count) for row, (name, count) in expected.items()]
+    assert distinct_examples(ColumnSource(path, chunk)) == ColumnSource(path, chunk).distinct()
+
+
 def test_learning_from_parquet_is_learning_in_memory(tmp_path, in_memory):
     pa = pytest.importorskip("pyarrow")
     pq = pytest.importorskip("pyarrow.parquet")

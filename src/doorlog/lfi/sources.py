@@ -54,7 +54,14 @@ def example_source(path: str | Path, columns: bool = False, chunk: int | None = 
 
 
 def distinct_examples(source: ExampleSource) -> list[Example]:
-    """The distinct examples of all chunks, weighted by their total count."""
+    """The distinct examples of all chunks, weighted by their total count.
+
+    A source with a ``distinct()`` method of its own (a table's rows merge as
+    arrays, far faster than as examples) is asked for them."""
+    own = getattr(source, "distinct", None)
+    if own is not None:
+        examples: list[Example] = own()
+        return examples
     merged: dict[tuple, Example] = {}
     for chunk in source.chunks():
         _merge(merged, chunk)
@@ -113,11 +120,34 @@ class ColumnSource:
         self.path, self.chunk = Path(path), positive(chunk)
 
     def chunks(self) -> Iterator[list[Example]]:
+        for atoms, values, first in self._tables():
+            rows, where, counts = _distinct(values)
+            yield _examples(rows, where + first, counts, atoms, self._where)
+
+    def distinct(self) -> list[Example]:
+        """The distinct rows of the whole table, in the order they first occur:
+        each chunk's distinct rows are merged with those seen before as code
+        arrays (memory: the distinct rows), and made examples once."""
+        atoms: list[Term] = []
+        rows = np.zeros((0, 0), dtype=np.int8)
+        where, counts = np.zeros(0, dtype=np.int64), np.zeros(0)
+        for header, values, first in self._tables():
+            atoms = header
+            new, new_where, new_counts = _distinct(values)
+            both = np.concatenate([rows, new]) if len(rows) else new
+            rows, inverse = _unique_rows(both)
+            where = _first_of(inverse, np.concatenate([where, new_where + first]), len(rows))
+            counts = np.bincount(inverse, np.concatenate([counts, new_counts]), len(rows))
+        order = np.argsort(where, kind="stable")
+        return _examples(rows[order], where[order], counts[order], atoms, self._where)
+
+    def _tables(self) -> Iterator[tuple[list[Term], np.ndarray, int]]:
+        """(atoms, codes, number of the first row) per chunk."""
         tables = self._parquet() if self.path.suffix.lower() == ".parquet" else self._csv()
         atoms: list[Term] | None = None
         for header, values, first in tables:
             atoms = atoms or _atoms(header, self.path)
-            yield _distinct_rows(values, first, atoms, self._where)
+            yield atoms, values, first
 
     def _where(self, row: int) -> str:
         if self.path.suffix.lower() == ".parquet":
@@ -217,11 +247,40 @@ def _check(codes: np.ndarray, cells: np.ndarray, first: int, where) -> None:
                                f"(column {int(column) + 1}) is not true, false or empty")
 
 
-def _distinct_rows(values: np.ndarray, first: int, atoms: list[Term], where) -> list[Example]:
-    """The distinct rows of a chunk as examples weighted by their count."""
-    if not len(values):
-        return []
-    unique, index, counts = np.unique(values, axis=0, return_index=True, return_counts=True)
-    return [Example(tuple((atoms[j], bool(v)) for j, v in enumerate(row) if v >= 0),
-                    where(first + int(i)), float(n))
-            for row, i, n in zip(unique.tolist(), index, counts, strict=True) if max(row) >= 0]
+def _unique_rows(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(distinct rows in lexicographic order, each row's index among them).
+
+    As ``np.unique(values, axis=0, return_inverse=True)``, by a lexsort of the
+    columns, some 30 times faster on a chunk of int8 codes."""
+    order = np.lexsort(values.T[::-1])
+    ordered = values[order]
+    starts = np.ones(len(ordered), dtype=bool)
+    starts[1:] = np.any(ordered[1:] != ordered[:-1], axis=1)
+    inverse = np.empty(len(values), dtype=np.int64)
+    inverse[order] = np.cumsum(starts) - 1
+    return ordered[starts], inverse
+
+
+def _first_of(inverse: np.ndarray, rows: np.ndarray, count: int) -> np.ndarray:
+    """The least of ``rows`` mapped to each of ``count`` distinct rows."""
+    first = np.full(count, np.iinfo(np.int64).max)
+    np.minimum.at(first, inverse, rows)
+    return first
+
+
+def _distinct(values: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(distinct rows, 0-based row of each one's first occurrence, counts)."""
+    rows, inverse = _unique_rows(values)
+    return (rows, _first_of(inverse, np.arange(len(values)), len(rows)),
+            np.bincount(inverse, minlength=len(rows)).astype(float))
+
+
+def _examples(rows: np.ndarray, where: np.ndarray, counts: np.ndarray, atoms: list[Term],
+              name) -> list[Example]:
+    """Distinct rows of codes as examples weighted by their counts, named by ``name``
+    of their first row; a row observing nothing is no example."""
+    pairs = [((atom, False), (atom, True)) for atom in atoms]
+    return [Example(tuple(pairs[j][v] for j, v in enumerate(row) if v >= 0),
+                    name(int(i)), float(n))
+            for row, i, n in zip(rows.tolist(), where.tolist(), counts.tolist(), strict=True)
+            if max(row) >= 0]
