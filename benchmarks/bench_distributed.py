@@ -16,8 +16,9 @@ fresh process so its peak memory is its own:
   sum of the chunks' distinct examples) / the Parquet copy (the distinct
   examples of the whole file, the rows the E-step evaluates).
 
-Reported per run: read + compile seconds, median seconds per iteration,
-CPU seconds of the client and of each worker (the machine is shared: wall
+Reported per run: read + compile seconds, median seconds per iteration
+(wall, and CPU of the client and of all workers together), CPU seconds of
+the client and of each worker (the machine is shared: wall
 time there is a share of two cores), peak RSS of the client and of each
 worker, bytes shipped to the workers once (the parts, pickled) and bytes
 moved per iteration (parameter values out, expected counts back, pickled).
@@ -121,14 +122,23 @@ def run_one(mode: str, model: str, examples: str, iterations: int, workers: int)
 
     learner._dask_estep = capture  # to read the bytes the E-step moved
     with cluster_client(workers=workers if mode == "cluster" else None) as client:
+        cpu: list[tuple[float, float]] = []  # (client, workers) CPU s after each E-step
+
+        def clock(iteration, _):
+            cpu.append((_cpu_s(), 0.0 if client is None else sum(client.run(_cpu_s).values())))
+
         result = learn(model, source, max_iter=iterations, min_improvement=0.0,
-                       client=client)
+                       client=client, progress=clock)
         workers_mb = [] if client is None else sorted(client.run(_peak_mb).values())
         workers_cpu = [] if client is None else sorted(client.run(_cpu_s).values())
         row = {"read_and_compile_s": time.perf_counter() - started
                - sum(result.iteration_seconds), "compile_s": result.compile_seconds,
                "iterations": result.iterations,
                "per_iteration_s": statistics.median(result.iteration_seconds),
+               "per_iteration_client_cpu_s": statistics.median(
+                   b[0] - a[0] for a, b in zip(cpu, cpu[1:], strict=False)),
+               "per_iteration_worker_cpu_s": statistics.median(
+                   b[1] - a[1] for a, b in zip(cpu, cpu[1:], strict=False)),
                "log_likelihood": result.log_likelihood, "client_peak_mb": _peak_mb(),
                "worker_peak_mb": workers_mb, "client_cpu_s": _cpu_s(),
                "worker_cpu_s": workers_cpu,
