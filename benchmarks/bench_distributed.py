@@ -123,16 +123,20 @@ def run_one(mode: str, model: str, examples: str, iterations: int, workers: int)
     learner._dask_estep = capture  # to read the bytes the E-step moved
     with cluster_client(workers=workers if mode == "cluster" else None) as client:
         cpu: list[tuple[float, float]] = []  # (client, workers) CPU s after each E-step
+        ends: list[float] = []  # wall time after each E-step
 
         def clock(iteration, _):
+            ends.append(time.perf_counter())
             cpu.append((_cpu_s(), 0.0 if client is None else sum(client.run(_cpu_s).values())))
 
         result = learn(model, source, max_iter=iterations, min_improvement=0.0,
                        client=client, progress=clock)
         workers_mb = [] if client is None else sorted(client.run(_peak_mb).values())
         workers_cpu = [] if client is None else sorted(client.run(_cpu_s).values())
-        row = {"read_and_compile_s": time.perf_counter() - started
-               - sum(result.iteration_seconds), "compile_s": result.compile_seconds,
+        # the last E-step (no M-step follows) is in no iteration's seconds
+        last = ends[-1] - ends[-2] if len(ends) > 1 else 0.0
+        row = {"read_and_compile_s": ends[-1] - started - sum(result.iteration_seconds) - last,
+               "compile_s": result.compile_seconds,
                "iterations": result.iterations,
                "per_iteration_s": statistics.median(result.iteration_seconds),
                "per_iteration_client_cpu_s": statistics.median(
