@@ -63,9 +63,10 @@ def cluster_client(scheduler: str | None = None, workers: int | None = None) -> 
     (:data:`MALLOC`), not Dask's default ``MALLOC_TRIM_THRESHOLD_`` of 64 kB:
     that turns off glibc's adaptive mmap threshold, so every temporary array
     of the E-step's passes (hundreds of kB to some MB each) was mapped and
-    unmapped afresh, page faults and all, and a worker's E-step ran at about
-    half the speed of the same E-step in one process.  A cluster of one's
-    own wants the same settings in its workers' environment."""
+    unmapped afresh, page faults and all, and a worker's E-step ran far
+    slower than the same E-step in one process (see benchmarks/README.md).
+    A cluster of one's own wants the same settings in its workers'
+    environment."""
     if scheduler is None and workers is None:
         yield None
         return

@@ -251,7 +251,7 @@ def _unique_rows(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(distinct rows in lexicographic order, each row's index among them).
 
     As ``np.unique(values, axis=0, return_inverse=True)``, by a lexsort of the
-    columns, some 30 times faster on a chunk of int8 codes."""
+    columns, which is far faster than its sort of whole rows as opaque bytes."""
     order = np.lexsort(values.T[::-1])
     ordered = values[order]
     starts = np.ones(len(ordered), dtype=bool)
