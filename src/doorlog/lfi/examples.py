@@ -13,6 +13,7 @@ or terms) to booleans.
 from __future__ import annotations
 
 import re
+import sys
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -144,8 +145,18 @@ def _checked_atom(atom: Term_, location: Location | None) -> Term:
     return atom
 
 
+def _numpy_bool(value: object) -> bool:
+    """Whether ``value`` is numpy's boolean scalar (numpy not imported: it cannot be)."""
+    numpy = sys.modules.get("numpy")
+    return numpy is not None and isinstance(value, numpy.bool_)
+
+
 def examples_from_mappings(items: Iterable[Mapping[str | Term, bool]]) -> list[Example]:
-    """Examples given in Python: one mapping from atom to truth value per example."""
+    """Examples given in Python: one mapping from atom to truth value per example.
+
+    A value is a ``bool`` or numpy's boolean scalar (what a pandas row of a
+    boolean column holds); anything else, 0 and 1 included, is an error
+    rather than a guess at its truth."""
     examples = []
     parsed: dict[str, Term_] = {}  # examples repeat their atoms: parse each text once
     for number, mapping in enumerate(items, start=1):
@@ -154,9 +165,9 @@ def examples_from_mappings(items: Iterable[Mapping[str | Term, bool]]) -> list[E
             if isinstance(atom, str) and atom not in parsed:
                 parsed[atom] = parse_term(atom)
             term = parsed[atom] if isinstance(atom, str) else atom
-            if not isinstance(value, bool):
+            if not isinstance(value, bool) and not _numpy_bool(value):
                 raise DoorlogError(f"Example {number}: the value of {atom} must be True or "
                                    f"False, not {value!r}")
-            observations.append((_checked_atom(term, None), value))
+            observations.append((_checked_atom(term, None), bool(value)))
         examples.append(Example(tuple(observations), f"example {number}"))
     return examples
