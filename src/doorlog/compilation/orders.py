@@ -254,11 +254,11 @@ def _below_dominators(program: GroundProgram, nodes: list[int],
         for member in members:
             if member in in_group:
                 continue
-            above = same_atom[member] | by_group[member]
+            higher = same_atom[member] | by_group[member]
             if member in dominators:
-                dominators[member] &= above
+                dominators[member] &= higher
             else:
-                dominators[member] = above
+                dominators[member] = higher
     if not any(dominators.values()):
         return sequence
     rank = {node: i for i, node in enumerate(sequence)}
