@@ -41,16 +41,16 @@ def _over(limit: int) -> NodeLimitExceeded:
     return NodeLimitExceeded(f"more than {limit} BDD nodes")
 
 
-def _room(var: list[int], cache: dict[Any, int], limit: int) -> int:
-    """The subproblems an operation may solve within ``limit``.
+def _room(var: list[int], limit: int) -> int:
+    """The subproblems an operation may solve within ``limit``: the nodes not yet made.
 
     Each solved subproblem adds a computed-table entry and at most one node,
-    so counting the entries with the nodes bounds both the memory an
-    operation holds and its time, which nodes alone do not: one AND over a
-    big cyclic system solved millions of subproblems into a few hundred
-    thousand nodes.
+    so counting them bounds an operation's time and the table it fills, which
+    nodes alone do not: one AND over a big cyclic system solved millions of
+    subproblems into a few hundred thousand nodes.  (Entries of earlier
+    operations are bounded by the manager's ``cache_limit`` instead.)
     """
-    return limit - len(var) - len(cache)
+    return limit - len(var)
 
 
 def make_node(var: list[int], lo: list[int], hi: list[int],
@@ -89,11 +89,11 @@ def and_loop(
 ) -> tuple[int, int, int]:
     """``(f AND g, cache hits, cache misses)`` for non-trivial ``2 <= f < g``.
 
-    Raises ``NodeLimitExceeded`` before the nodes and the computed table hold
-    ``limit`` entries together (see :func:`_room`).
+    Raises ``NodeLimitExceeded`` before the nodes and the subproblems it
+    solves number ``limit`` together (see :func:`_room`).
     """
     hits = misses = 0
-    room = _room(var, cache, limit)
+    room = _room(var, limit)
     stack: list[tuple[int, Any]] = [(f_in, g_in)]
     push, pop = stack.append, stack.pop
     results: list[int] = []
@@ -217,7 +217,7 @@ def ite_loop(
     subproblem, no look-ahead.
     """
     hits = misses = 0
-    room = _room(var, cache, limit)
+    room = _room(var, limit)
     stack: list[tuple[int, Any, int]] = [(f_in, g_in, h_in)]
     push, pop = stack.append, stack.pop
     results: list[int] = []

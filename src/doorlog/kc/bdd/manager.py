@@ -21,8 +21,8 @@ ITE have computed tables, each cleared when it grows past ``cache_limit`` entrie
 or on :meth:`BDD.clear_cache`.  Nodes carry no reference counts; free the dead
 ones explicitly with :meth:`BDD.collect`, which compacts the table.
 
-``node_limit`` bounds the nodes plus the entries of an operation's computed
-table (one huge operation can fill that table over few nodes).  Reaching it
+``node_limit`` bounds the nodes plus the subproblems the running operation
+solves (one huge operation can fill its computed table over few nodes).  Reaching it
 stops the operation with :class:`~.apply.NodeLimitExceeded`, unless
 ``on_limit`` raises the limit: then the operation runs again and finds its
 finished subproblems in the computed and unique tables, so a caller can pause
@@ -179,21 +179,14 @@ class BDD:
         if f ^ 1 == g:
             return FALSE
         cache = self._and_cache
-        self._make_room(cache)
+        if len(cache) > self.cache_limit:
+            self.clear_cache()
         r, hits, misses = self._bounded(
             apply.and_loop, self._var, self._lo, self._hi, self._unique, cache, f, g
         )
         self._hits += hits
         self._misses += misses
         return r
-
-    def _make_room(self, cache: dict[Any, int]) -> None:
-        """Clear the computed tables before an operation if ``cache`` is past
-        ``cache_limit``, or if with the nodes it fills ``node_limit`` (which
-        counts both: see :func:`~.apply.and_loop`)."""
-        full = self.node_limit is not None and len(cache) + len(self._var) >= self.node_limit
-        if full or len(cache) > self.cache_limit:
-            self.clear_cache()
 
     def _bounded(self, loop: Callable[..., T], *args: Any) -> T:
         """``loop(*args, limit)``, run again under each higher limit ``on_limit`` gives.
@@ -269,7 +262,8 @@ class BDD:
         True
         """
         cache = self._ite_cache
-        self._make_room(cache)
+        if len(cache) > self.cache_limit:
+            self.clear_cache()
         r, hits, misses = self._bounded(
             apply.ite_loop, self._var, self._lo, self._hi, self._unique, cache, f, g, h
         )
