@@ -185,6 +185,15 @@ def test_mpe_of_an_annotated_disjunction_counts_it_once() -> None:
     assert explanation.probability == pytest.approx(0.15)
 
 
+def test_the_instances_of_one_probabilistic_rule_have_distinct_names_in_proofs() -> None:
+    # Both instances (X = 1, X = 2) are labelled by their head; a proof read
+    # "h, \\+h" (found by benchmarks/compare_tasks.py).  P(h) = 1 - 0.5 * 0.5.
+    found = Program.from_string("b(1). b(2). 0.5::h :- b(X). query(h).").explain()
+    proofs = [(p.literals, p.probability) for p in found.proofs["h"]]
+    first, second = "'$choice'(h)#1", "'$choice'(h)#2"
+    assert proofs == [([(second, True)], 0.5), ([(first, True), (second, False)], 0.25)]
+
+
 def test_mpe_below_the_smallest_float_is_printed_from_its_log() -> None:
     facts = " ".join(f"0.1::f{i}." for i in range(400))
     body = ", ".join(f"f{i}" for i in range(400))

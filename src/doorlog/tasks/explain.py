@@ -10,7 +10,10 @@ over the probabilistic facts and AD heads it fixes; for an annotated
 disjunction, the head chosen stands for the group (its other heads are then
 false), and "none of the heads" is written as every head negated.  With
 evidence, ``p`` is P(proof | evidence), so a query's proofs add up to
-P(query | evidence); ProbLog 2.3's ``explain`` ignores evidence.
+P(query | evidence); ProbLog 2.3's ``explain`` ignores evidence.  The
+instances of one probabilistic rule share its head as their label; in a
+proof they are numbered (``'$choice'(h)#1``, in grounding order), where
+ProbLog prints its internal ``choice(Node, Index, Head, Substitution...)``.
 
 Cyclic programs: a proof is a set of choices under which the query is true
 in the least model; the derivations around the cycle are not listed.  As
@@ -22,6 +25,7 @@ not add up).
 from __future__ import annotations
 
 import math
+from collections import Counter
 from dataclasses import dataclass
 from itertools import islice
 
@@ -86,19 +90,38 @@ def explain(program: GroundProgram, queries: dict[str, int | None],
         logs = circuit.evaluate(LogProbability())
         if logs["evidence"] == -math.inf:
             raise InconsistentEvidenceError(inconsistency(evidence, part.evidence))
+        names = choice_names(circuit.formula)
         for name in part.queries:
             probabilities[name] = min(1.0, math.exp(logs[f"q:{name}"] - logs["evidence"]))
             terms = islice(circuit.terms(f"q:{name}"), limit)
-            proofs[name] = [Proof(name, readable(circuit.formula, tested),
+            proofs[name] = [Proof(name, readable(circuit.formula, tested, names),
                                   math.exp(log_mass - logs["evidence"]))
                             for log_mass, tested in terms]
     return Explanations({name: proofs[name] for name in queries},
                         {name: probabilities[name] for name in queries})
 
 
-def readable(formula: Formula, tested: list[tuple[int, bool]]) -> list[Literal]:
-    """A term's variables as choices, in the ground program's order: an AD's chosen
-    head alone, its "none" as every head negated."""
+def choice_names(formula: Formula) -> dict[ChoiceVariable, str]:
+    """Each choice's label, numbered ``#1``, ``#2``, ... in node order where several
+    choices share it (the instances of ``p::h :- b(X).``, one per ``X``, are all
+    labelled by ``h``): a proof must never read ``h, \\+h``."""
+    choices = sorted(label for label in formula.labels if type(label) is ChoiceVariable)
+    shared = Counter(str(label) for label in choices)
+    seen: Counter[str] = Counter()
+    names = {}
+    for label in choices:
+        name = str(label)
+        if shared[name] > 1:
+            seen[name] += 1
+            name = f"{name}#{seen[name]}"
+        names[label] = name
+    return names
+
+
+def readable(formula: Formula, tested: list[tuple[int, bool]],
+             names: dict[ChoiceVariable, str]) -> list[Literal]:
+    """A term's variables as choices (named by ``names``), in the ground program's order:
+    an AD's chosen head alone, its "none" as every head negated."""
     group_of = {var: i for i, group in enumerate(formula.groups) for var in group}
     chosen = {group_of[var] for var, value in tested if value and var in group_of}
     literals: dict[ChoiceVariable, bool] = {}
@@ -109,4 +132,4 @@ def readable(formula: Formula, tested: list[tuple[int, bool]]) -> list[Literal]:
                             if type(formula.labels[member]) is ChoiceVariable)
         elif type(label) is ChoiceVariable and (value or group not in chosen):
             literals[label] = value
-    return [(str(label), value) for label, value in sorted(literals.items())]
+    return [(names[label], value) for label, value in sorted(literals.items())]
