@@ -79,7 +79,8 @@ from tools.fuzz.generate import GenConfig, generate  # noqa: E402
 from tools.fuzz.render import render  # noqa: E402
 
 TASKS = ("mpe", "map", "explain", "ground", "dt", "sample")
-STATUSES = ("agree", "differ", "doorlog error", "problog error", "both error", "skip")
+STATUSES = ("agree", "known difference", "differ", "doorlog error", "problog error",
+            "both error", "skip")
 RELATIVE = 1e-6
 SIGMAS = 4.5
 RESULT = re.compile(r"^problog_result\((.*), ([^,()]+)\)\.$")
@@ -268,14 +269,30 @@ def task_mpe(engines: Engines, case: Case, rng: Random) -> Outcome:
     pb_values = parse_values(str(out))
     dl_values = {key(k): v for k, v in explanation.queries.items()}  # type: ignore[union-attr]
     if not close(pb_p, dl_p):
-        higher = "doorlog's P higher" if dl_p > pb_p else "ProbLog's P higher"
-        return Outcome("differ", f"{higher}: {dl_p!r} vs {pb_p!r}", shown, str(out))
+        return mpe_difference(engines, case, dl_p, pb_p, shown, str(out))
     if all(dl_values.get(k, v) == v for k, v in pb_values.items()):
         return Outcome("agree", "same values", shown, str(out))
     tied = engines.dl(lambda p: p.mpe(evidence=list(pb_values.items())), case.text)
     if close(tied.probability, pb_p):  # type: ignore[attr-defined]
         return Outcome("agree", "tie", shown, str(out))
     return Outcome("differ", "values differ, not a tie", shown, str(out))
+
+
+def mpe_difference(engines: Engines, case: Case, dl_p: float, pb_p: float, shown: str,
+                   out: str) -> Outcome:
+    """A known difference when ProbLog's MPE of doorlog's ground program is doorlog's:
+    the worlds differ only in choices doorlog's grounder drops (under a body that
+    can never hold), which no query or evidence depends on."""
+    note = f"P {dl_p!r} vs {pb_p!r}"
+    try:
+        ground = str(engines.dl(lambda p: p.ground().to_pl(), case.text))
+        again = float(PROBABILITY.findall(engines.pb(["mpe"], ground))[-1])
+    except (Failed, IndexError):
+        return Outcome("differ", note, shown, out)
+    if close(again, dl_p):
+        return Outcome("known difference", f"choices doorlog drops: {note}", shown, out)
+    return Outcome("differ", f"{note}; ProbLog on doorlog's ground program {again!r}",
+                   shown, out)
 
 
 def assignment_probability(engines: Engines, text: str, values: dict[str, bool]) -> float:
@@ -309,6 +326,7 @@ def task_map(engines: Engines, case: Case, rng: Random) -> Outcome:
         if close(pb_score, dl_score):
             outcome.note = "tie"
         elif pb_score < dl_score:
+            outcome.status = "known difference"
             outcome.note = f"problog not MAP: P {pb_score!r} < doorlog's {dl_score!r}"
         else:
             outcome.status, outcome.note = "differ", (
@@ -441,7 +459,7 @@ def task_sample(engines: Engines, case: Case, rng: Random, n: int = 1000) -> Out
                           "n": n})
     if problems:
         sides = {p.split(":")[0] for p in problems}
-        status = "differ" if "doorlog" in sides else "agree"
+        status = "differ" if "doorlog" in sides else "problog error"
         return Outcome(status, "; ".join(problems), summary, str(out)[:20000])
     return Outcome("agree", "within tolerance", summary, "")
 
