@@ -267,6 +267,19 @@ def test_the_ground_program_has_the_programs_probabilities(program: RandomProgra
     assert {graph.nodes[n]["label"] for n in graph} <= set(ground.names().values())
 
 
+def test_a_probabilistic_rule_with_a_disjunction_reads_back_as_one_choice() -> None:
+    # Each instance (X = 1, 2) is one choice over both bodies of its
+    # disjunction; printed as two clauses per instance it read back as four
+    # choices, and the second body's choice as the head itself ("h :- r, h.";
+    # found by benchmarks/compare_tasks.py).  By hand, given r: 1 - 0.4 ** 2;
+    # given not r: 1 - (1 - 0.6 * 0.3) * (1 - 0.6 * 0.4).
+    text = "b(1). b(2). 0.3::q(1). 0.4::q(2). 0.2::r. 0.6::h :- b(X), (q(X) ; r). query(h)."
+    expected = 0.2 * (1 - 0.4 ** 2) + 0.8 * (1 - 0.82 * 0.76)
+    ground = Program.from_string(text).ground().to_pl()
+    assert Program.from_string(ground).query() == pytest.approx({"h": expected})
+    assert "h :- r, h." not in ground
+
+
 def test_ground_cli_formats(tmp_path) -> None:
     name = write(tmp_path, "0.3::x. 0.6::y. 0.4::z :- x. w :- z, \\+y. q :- fail.\n"
                  "query(w). query(q). evidence(x).")

@@ -7,7 +7,10 @@ whose body holds that choice (``b :- a, '$choice'(b)``); a body that holds a
 choice named like its atom is therefore printed back as the clause
 ``p::b :- a.`` (a fact's wrapper ``p::f :- choice`` as ``p::f.``), an
 annotated disjunction's heads as one ``p1::h1; p2::h2 :- body.`` line.  A
-choice no atom owns is printed as a fact of its label.  Internal atoms
+choice no atom owns is printed as a fact of its label (``choice(C, label)``
+where another such choice or an atom has that name); a rule's choice used by
+several bodies of its atom (a disjunction in the rule) is printed once, over
+an atom ``body(C)`` with a clause per body.  Internal atoms
 (answers of open queries, helper goals) are named by the query they answer,
 else ``node(N)``.
 
@@ -19,6 +22,7 @@ name the choice variables and the query and evidence literals) and ``json``.
 from __future__ import annotations
 
 import json
+from collections import Counter
 from dataclasses import dataclass
 from typing import Any
 
@@ -27,6 +31,9 @@ from doorlog.grounding.ground_program import CERTAIN, GroundProgram
 from doorlog.inference import Observation
 
 FORMATS = ("pl", "dot", "cnf", "json")
+Body = tuple[int, tuple[int, ...]]
+"""An atom and the literals of one of its bodies (or a choice's owner and the rest)."""
+Owned = dict[int, Body]
 RULE_CHOICE = "$choice"
 """The functor of the label the grounder gives the choice of a probabilistic rule's head."""
 
@@ -70,16 +77,8 @@ class Ground:
 
     def to_pl(self) -> str:
         program, names = self.program, self.names()
-        owned: dict[int, tuple[int, tuple[int, ...]]] = {}  # choice -> (atom, rest of body)
-        plain: list[tuple[int, tuple[int, ...]]] = []
-        for atom in self.nodes:
-            for body in program.bodies.get(atom, ()):
-                choice = next((lit for lit in body if lit in program.choices and
-                               lit not in owned and names[lit] == names[atom]), None)
-                if choice is None:
-                    plain.append((atom, body))
-                else:
-                    owned[choice] = (atom, tuple(lit for lit in body if lit != choice))
+        owned, plain = self._owned(names)
+        self._unshare(names, owned)
         lines, done = [], set()
         for node in self.nodes:
             choice = program.choices.get(node)
@@ -103,6 +102,49 @@ class Ground:
                   for o in self.evidence]
         return "".join(f"{line}\n" for line in lines)
 
+    def _owned(self, names: dict[int, str]) -> tuple[Owned, list[Body]]:
+        """(choice -> (its atom, the rest of its body), the other clauses).
+
+        A choice in one body of the atom named like it is printed back as
+        ``p::atom :- rest.``; in several (a disjunction in the rule's body), as
+        ``p::atom :- body(C).`` with a ``body(C) :- rest.`` clause per body,
+        since one clause per body would make each a choice of its own.
+        """
+        program = self.program
+        found: dict[int, list[Body]] = {}
+        plain: list[Body] = []
+        for atom in self.nodes:
+            for body in program.bodies.get(atom, ()):
+                choice = next((lit for lit in body if lit in program.choices and
+                               names[lit] == names[atom]), None)
+                if choice is None:
+                    plain.append((atom, body))
+                else:
+                    found.setdefault(choice, []).append(
+                        (atom, tuple(lit for lit in body if lit != choice)))
+        owned = {}
+        spare = max(self.nodes, default=0) + 1  # ids no node of the program has here
+        for choice, uses in found.items():
+            if len(uses) == 1:
+                owned[choice] = uses[0]
+                continue
+            names[spare] = f"body({choice})"
+            owned[choice] = (uses[0][0], (spare,))
+            plain += [(spare, rest) for _, rest in uses]
+            spare += 1
+        return owned, plain
+
+    def _unshare(self, names: dict[int, str], owned: Owned) -> None:
+        """Rename the choices printed as facts of their label where another such
+        choice or an atom has the same name (``choice(C, label)``): read back, each
+        would otherwise stand for all of them."""
+        facts = [n for n in self.nodes if n in self.program.choices and n not in owned]
+        taken = Counter(names[n] for n in facts)
+        taken.update(names[n] for n in self.nodes if n not in self.program.choices)
+        for node in facts:
+            if taken[names[node]] > 1:
+                names[node] = f"choice({node},{names[node]})"
+
     def _aliases(self, names: dict[int, str]) -> list[str]:
         """Clauses for queries and evidence atoms that are not a node of their own name:
         the grounder gave them another node's literal (``q(1) :- z.``), or none (no proof:
@@ -116,7 +158,7 @@ class Ground:
                 lines.append(f"{name} :- {self._literal(lit, names)}.")
         return lines
 
-    def _clause(self, members: list[int], owned: dict[int, tuple[int, tuple[int, ...]]],
+    def _clause(self, members: list[int], owned: Owned,
                 rest: tuple[int, ...] | None, names: dict[int, str]) -> str:
         """``p1::h1; p2::h2 :- rest.`` for choices owned by atoms (or facts of their labels)."""
         heads = "; ".join(f"{self.program.choices[m].probability:.10g}::"
