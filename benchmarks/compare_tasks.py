@@ -46,9 +46,27 @@ What "agree" means, per task:
   must lie within 4.5 binomial standard deviations of its exact marginal
   (ProbLog's), an answer of probability 0 or 1 exactly.
 
-Known differences (not bugs): ProbLog's ``explain`` ignores evidence; its
-``map`` is not a joint MAP (above); its ``mpe`` weighs an annotated
-disjunction's heads as independent facts (see ``doorlog.tasks.mpe``).
+Known differences (not doorlog bugs; "known difference" in the counts when
+checked as said):
+
+- mpe: ProbLog's MaxSAT answer depends on its grounding, not only on the
+  distribution: where doorlog's grounder drops a choice under a body that
+  never holds (``b(X), \\+ b(X)``, a findall branch of probability 0) ProbLog
+  still multiplies in its likelier value, and some programs give it a
+  higher number than any world's probability (``problog mpe`` on doorlog's
+  equivalent ground program then answers doorlog's probability; that is
+  the check).  ProbLog crashes (``TypeError: bad operand type for unary -``)
+  on a query without proof (``0.3::b. c :- fail. query(c).``) and leaves a
+  query true in every world out of its output.
+- map: ``problog map`` needs probabilistic facts as queries and is not a
+  joint MAP (above).
+- explain: ProbLog ignores evidence; for a query true in every world it
+  prints ``q :- true.`` under other queries' names.
+- dt: with several ``utility/2`` facts for one atom ProbLog keeps the last
+  one, doorlog adds them up (``doorlog.tasks.dt``); the generated programs
+  have one per atom.
+- sample: ProbLog's sampler times out on some programs doorlog samples
+  exactly (counted as ProbLog errors).
 """
 
 from __future__ import annotations
@@ -229,8 +247,8 @@ def map_program(text: str, rng: Random) -> tuple[str, list[str]] | None:
 
 def dt_program(text: str, rng: Random) -> str | None:
     facts = ground_facts(text)
-    queries = [m.group(1) for ln in lines_of(text) if (m := QUERY.match(ln))
-               and not re.search(r"\b[A-Z_]", m.group(1))]
+    queries = list(dict.fromkeys(m.group(1) for ln in lines_of(text) if (
+        m := QUERY.match(ln)) and not re.search(r"\b[A-Z_]", m.group(1))))
     if not facts or not queries:
         return None
     chosen = set(rng.sample(facts, min(3, len(facts))))
@@ -280,9 +298,9 @@ def task_mpe(engines: Engines, case: Case, rng: Random) -> Outcome:
 
 def mpe_difference(engines: Engines, case: Case, dl_p: float, pb_p: float, shown: str,
                    out: str) -> Outcome:
-    """A known difference when ProbLog's MPE of doorlog's ground program is doorlog's:
-    the worlds differ only in choices doorlog's grounder drops (under a body that
-    can never hold), which no query or evidence depends on."""
+    """A known difference when ProbLog's MPE of doorlog's ground program (which has
+    the original's marginals: the ground task) is doorlog's: ProbLog's answer then
+    depends on how it grounds, not on the distribution."""
     note = f"P {dl_p!r} vs {pb_p!r}"
     try:
         ground = str(engines.dl(lambda p: p.ground().to_pl(), case.text))
@@ -290,7 +308,8 @@ def mpe_difference(engines: Engines, case: Case, dl_p: float, pb_p: float, shown
     except (Failed, IndexError):
         return Outcome("differ", note, shown, out)
     if close(again, dl_p):
-        return Outcome("known difference", f"choices doorlog drops: {note}", shown, out)
+        return Outcome("known difference", f"ProbLog agrees on doorlog's ground program: "
+                       f"{note}", shown, out)
     return Outcome("differ", f"{note}; ProbLog on doorlog's ground program {again!r}",
                    shown, out)
 
