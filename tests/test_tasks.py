@@ -194,6 +194,16 @@ def test_the_instances_of_one_probabilistic_rule_have_distinct_names_in_proofs()
     assert proofs == [([(second, True)], 0.5), ([(first, True), (second, False)], 0.25)]
 
 
+def test_an_ad_head_no_atom_uses_is_part_of_none_in_mpe() -> None:
+    # "c :- a, fail." only makes grounding reach the head a; it changed the MPE
+    # from 0.35 (not b: 0.7, then not c: 0.5) to 0.3 (a: 0.6, not c: 0.5), as
+    # if a and "none" were told apart (found by benchmarks/compare_tasks.py).
+    for extra in ("", "c :- a, fail."):
+        p = Program.from_string(f"0.6::a; 0.3::b. 0.5::c :- b. {extra} query(c).")
+        assert p.mpe(evidence={"b": False}).probability == pytest.approx(0.7 * 0.5)
+        assert p.mpe(evidence={"b": True}).probability == pytest.approx(0.3 * 0.5)
+
+
 def test_mpe_below_the_smallest_float_is_printed_from_its_log() -> None:
     facts = " ".join(f"0.1::f{i}." for i in range(400))
     body = ", ".join(f"f{i}" for i in range(400))

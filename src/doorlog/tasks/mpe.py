@@ -9,6 +9,9 @@ evidence needs no circuit: its choices are independent, so each takes its
 likelier value (:class:`~doorlog.tasks.worlds.Forward`).  Independent
 parts are maximised on their own; the probability is the product of theirs.
 
+An annotated disjunction's head that no body, query or evidence uses is
+part of its "none" (:meth:`~doorlog.tasks.worlds.Worlds.lumped_weights`).
+
 Ties between equally probable worlds are broken by the circuit's structure,
 so the same program always gives the same answer (towards true, as
 ``problog mpe`` answers ``0.5::x. query(x).``: without evidence for every
@@ -74,15 +77,17 @@ def most_probable_explanation(program: GroundProgram, queries: dict[str, int | N
         source: Worlds
         if part.evidence:
             compiled = PartCircuit.compile(program, part, knowledge, portfolio)
-            log_best, world = compiled.circuit.mpe("evidence")
+            weights, lumped = compiled.lumped_weights()
+            log_best, world = compiled.circuit.mpe("evidence", weights)
             if log_best == -math.inf:
                 raise InconsistentEvidenceError(inconsistency(evidence, part.evidence))
             source = compiled
         else:
             forward = Forward(program, part)
-            world = forward.most_probable()
-            log_best, source = forward.log_weight(world), forward
+            weights, lumped = forward.lumped_weights()
+            world = forward.most_probable(weights)
+            log_best, source = forward.log_weight(world, weights), forward
         log_probability += log_best
         values.update(source.queries(world))
-        choices += source.choices(world)
+        choices += source.choices(world, lumped)
     return Explanation(log_probability, {name: values[name] for name in queries}, choices)

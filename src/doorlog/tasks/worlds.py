@@ -11,11 +11,11 @@ query atoms need final functions the evidence does not).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from random import Random
 
 from doorlog.compilation.portfolio import DEFAULT_PORTFOLIO, Portfolio
-from doorlog.compilation.translate import ChoiceVariable, formula_for
+from doorlog.compilation.translate import ChoiceVariable, NoneVariable, formula_for
 from doorlog.grounding.ground_program import GroundProgram
 from doorlog.inference import Part
 from doorlog.kc.analysis import strongly_connected_atoms
@@ -58,17 +58,47 @@ class Worlds:
                         changed = True
         return {name: holds(lit) for name, lit in self.part.queries.items()}
 
-    def choices(self, world: Sequence[bool]) -> list[tuple[str, bool]]:
-        """(label, value) of each probabilistic fact and AD head of ``world``, in
-        variable order (an AD's implicit "none" is left out)."""
-        return [(str(label), value) for label, value in zip(self.formula.labels, world,
-                                                             strict=True)
-                if type(label) is ChoiceVariable]
+    def choices(self, world: Sequence[bool], skip: Collection[int] = ()
+                ) -> list[tuple[str, bool]]:
+        """(label, value) of each probabilistic fact and AD head of ``world`` but the
+        variables ``skip``, in variable order (an AD's implicit "none" is left out)."""
+        return [(str(label), value) for var, (label, value) in enumerate(zip(
+            self.formula.labels, world, strict=True))
+                if type(label) is ChoiceVariable and var not in skip]
 
-    def log_weight(self, world: Sequence[bool]) -> float:
-        """ln of the product of the world's literal weights."""
+    def log_weight(self, world: Sequence[bool],
+                   weights: Sequence[tuple[float, float]] | None = None) -> float:
+        """ln of the product of the world's literal weights (the formula's, or these)."""
         return sum(math.log(w[value]) if w[value] > 0 else -math.inf
-                   for w, value in zip(self.formula.weights, world, strict=True))
+                   for w, value in zip(weights or self.formula.weights, world, strict=True))
+
+    def lumped_weights(self) -> tuple[list[tuple[float, float]], set[int]]:
+        """The weights with each unused AD head's probability moved to its group's
+        "none", and those heads' variables.
+
+        Grounding reaches heads that no body, query or evidence uses (``c :- a,
+        fail.`` reaches ``a``); for the most probable world, such a head is
+        not a value apart from "none" (no atom tells them apart), or the answer
+        would depend on what grounding happened to reach.  A group whose
+        heads add up to 1 has no "none" and keeps its weights.
+        """
+        formula = self.formula
+        used = {abs(lit) for bodies in formula.definitions.values() for body in bodies
+                for lit in body}
+        used |= {abs(lit) for lit in (*self.part.queries.values(), *self.part.evidence)
+                 if lit is not None}
+        weights, lumped = list(formula.weights), set()
+        for group in formula.groups:
+            none = group[-1] if type(formula.labels[group[-1]]) is NoneVariable else None
+            if none is None:
+                continue
+            for var in group[:-1]:
+                label = formula.labels[var]
+                if type(label) is ChoiceVariable and label.node not in used:
+                    weights[none] = (1.0, weights[none][1] + weights[var][1])
+                    weights[var] = (1.0, 0.0)
+                    lumped.add(var)
+        return weights, lumped
 
 
 class PartCircuit(Worlds):
@@ -116,8 +146,9 @@ class Forward(Worlds):
             world[chosen] = True
         return world
 
-    def most_probable(self) -> list[bool]:
-        weights = self.formula.weights
+    def most_probable(self, weights: Sequence[tuple[float, float]] | None = None
+                      ) -> list[bool]:
+        weights = weights or self.formula.weights
         world = [weights[v][1] >= weights[v][0] for v in range(self.formula.variable_count)]
         for group in self.formula.groups:
             best = max(group, key=lambda v: weights[v][1])  # the first of equal heads
