@@ -66,7 +66,9 @@ checked as said):
   one, doorlog adds them up (``doorlog.tasks.dt``); the generated programs
   have one per atom.
 - sample: ProbLog's sampler times out on some programs doorlog samples
-  exactly (counted as ProbLog errors).
+  exactly, and is wrong on some with ``findall/3`` over probabilistic atoms
+  (evidence ``b2(1)`` of probability 0.25, ``findall(T, b2(T), L)`` sampled
+  as ``[]`` three times in four); both are counted as ProbLog errors.
 """
 
 from __future__ import annotations
@@ -304,6 +306,9 @@ def mpe_difference(engines: Engines, case: Case, dl_p: float, pb_p: float, shown
     note = f"P {dl_p!r} vs {pb_p!r}"
     try:
         ground = str(engines.dl(lambda p: p.ground().to_pl(), case.text))
+        proofless = {f"query({ln[:-len(' :- fail.')]})." for ln in lines_of(ground)
+                     if ln.endswith(" :- fail.")}  # ProbLog's mpe crashes on them
+        ground = "\n".join(ln for ln in lines_of(ground) if ln not in proofless) + "\n"
         again = float(PROBABILITY.findall(engines.pb(["mpe"], ground))[-1])
     except (Failed, IndexError):
         return Outcome("differ", note, shown, out)
