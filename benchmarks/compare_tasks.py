@@ -77,7 +77,6 @@ import argparse
 import json
 import math
 import re
-import signal
 import subprocess
 import sys
 import tempfile
@@ -85,7 +84,6 @@ import time
 import traceback
 from collections import Counter
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from random import Random
@@ -94,6 +92,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from doorlog import Program  # noqa: E402
+from doorlog.cli import _time_limit  # noqa: E402
 from doorlog.errors import DoorlogError  # noqa: E402
 from tools.fuzz.generate import GenConfig, generate  # noqa: E402
 from tools.fuzz.render import render  # noqa: E402
@@ -111,10 +110,6 @@ PROOF = re.compile(r"^(.*?) :- (.*?)\.(?:  % P=(\S+))?$")
 FACT = re.compile(r"^([^:;\s]+)::([a-z]\w*(?:\([^A-Z;:\s]*\))?)\.$")
 QUERY = re.compile(r"^query\((.*)\)\.$")
 EVIDENCE = re.compile(r"^evidence\(")
-
-
-class Timeout(Exception):
-    pass
 
 
 @dataclass
@@ -148,20 +143,6 @@ def key(name: str) -> str:
 
 # --- running the engines -------------------------------------------------------------
 
-@contextmanager
-def time_limit(seconds: float) -> Iterator[None]:
-    def expire(signum: int, frame: object) -> None:
-        raise Timeout(f"doorlog past {seconds} s")
-
-    previous = signal.signal(signal.SIGALRM, expire)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
-
-
 class Engines:
     def __init__(self, problog: str, timeout: float):
         self.problog, self.timeout = problog, timeout
@@ -191,12 +172,10 @@ class Engines:
     def dl(self, run: Callable[[Program], object], text: str) -> object:
         """doorlog's answer; Failed on a DoorlogError, CRASH in the note otherwise."""
         try:
-            with time_limit(self.timeout):
+            with _time_limit(self.timeout):  # TimeLimitError, a DoorlogError
                 return run(Program.from_string(text))
         except DoorlogError as error:
             raise Failed(f"{type(error).__name__}: {error}") from None
-        except Timeout as error:
-            raise Failed(str(error)) from None
         except Exception:  # a crash is a doorlog bug: keep the traceback
             raise Failed("CRASH " + traceback.format_exc()) from None
 
