@@ -185,6 +185,25 @@ def test_mpe_of_an_annotated_disjunction_counts_it_once() -> None:
     assert explanation.probability == pytest.approx(0.15)
 
 
+def test_the_instances_of_one_probabilistic_rule_have_distinct_names_in_proofs() -> None:
+    # Both instances (X = 1, X = 2) are labelled by their head; a proof read
+    # "h, \\+h" (found by benchmarks/compare_tasks.py).  P(h) = 1 - 0.5 * 0.5.
+    found = Program.from_string("b(1). b(2). 0.5::h :- b(X). query(h).").explain()
+    proofs = [(p.literals, p.probability) for p in found.proofs["h"]]
+    first, second = "'$choice'(h)#1", "'$choice'(h)#2"
+    assert proofs == [([(second, True)], 0.5), ([(first, True), (second, False)], 0.25)]
+
+
+def test_an_ad_head_no_atom_uses_is_part_of_none_in_mpe() -> None:
+    # "c :- a, fail." only makes grounding reach the head a; it changed the MPE
+    # from 0.35 (not b: 0.7, then not c: 0.5) to 0.3 (a: 0.6, not c: 0.5), as
+    # if a and "none" were told apart (found by benchmarks/compare_tasks.py).
+    for extra in ("", "c :- a, fail."):
+        p = Program.from_string(f"0.6::a; 0.3::b. 0.5::c :- b. {extra} query(c).")
+        assert p.mpe(evidence={"b": False}).probability == pytest.approx(0.7 * 0.5)
+        assert p.mpe(evidence={"b": True}).probability == pytest.approx(0.3 * 0.5)
+
+
 def test_mpe_below_the_smallest_float_is_printed_from_its_log() -> None:
     facts = " ".join(f"0.1::f{i}." for i in range(400))
     body = ", ".join(f"f{i}" for i in range(400))
@@ -256,6 +275,19 @@ def test_the_ground_program_has_the_programs_probabilities(program: RandomProgra
     graph = ground.to_networkx()
     assert set(graph.nodes) == set(ground.nodes)
     assert {graph.nodes[n]["label"] for n in graph} <= set(ground.names().values())
+
+
+def test_a_probabilistic_rule_with_a_disjunction_reads_back_as_one_choice() -> None:
+    # Each instance (X = 1, 2) is one choice over both bodies of its
+    # disjunction; printed as two clauses per instance it read back as four
+    # choices, and the second body's choice as the head itself ("h :- r, h.";
+    # found by benchmarks/compare_tasks.py).  By hand, given r: 1 - 0.4 ** 2;
+    # given not r: 1 - (1 - 0.6 * 0.3) * (1 - 0.6 * 0.4).
+    text = "b(1). b(2). 0.3::q(1). 0.4::q(2). 0.2::r. 0.6::h :- b(X), (q(X) ; r). query(h)."
+    expected = 0.2 * (1 - 0.4 ** 2) + 0.8 * (1 - 0.82 * 0.76)
+    ground = Program.from_string(text).ground().to_pl()
+    assert Program.from_string(ground).query() == pytest.approx({"h": expected})
+    assert "h :- r, h." not in ground
 
 
 def test_ground_cli_formats(tmp_path) -> None:
