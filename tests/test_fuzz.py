@@ -280,6 +280,10 @@ def rule_chain(n: int) -> str:
     return "".join(f"p{i} :- p{i + 1}.\n" for i in range(n)) + f"0.5::p{n}.\nquery(p0).\n"
 
 
+def long_conjunction(n: int) -> str:
+    return "q :- " + ", ".join(f"X{i} = {i}" for i in range(n)) + ".\nquery(q).\n"
+
+
 def member_list(n: int) -> str:
     return (":- use_module(library(lists)).\n0.5::l([" + ",".join(map(str, range(n)))
             + f"]).\nq :- l(L), member(X, L), X > {n - 2}.\nquery(q).\n")
@@ -298,6 +302,8 @@ FIXED_ANSWERS = [   # the values by hand: an odd number of negations of a, one o
                  "sum_list(L, S).\nquery(q(S)).\n", {"q(4501500)": 1.0},   # 3000 * 3001 / 2
                  ("api-bdd",), id="B7-numlist-sum-3000"),
     pytest.param(rule_chain(3000), {"p0": 0.5}, LARGE_RUNS, id="B15-rule-chain"),
+    pytest.param(long_conjunction(100_000), {"q": 1.0}, ("roundtrip", "api-bdd"),
+                 id="B21-long-conjunction-prints"),
     pytest.param(member_list(2000), {"q": 0.5}, LARGE_RUNS, id="B16-member-list"),
     pytest.param("0.3::a(1). 0.5::b(1, 2). 0.2::b(1, 3).\nq :- a(X), " + "\\+ " * 2001
                  + "b(X, Y).\nquery(q).\n", {"q": 0.3 * 0.4}, ALL_RUNS,   # a, and no b(1, _)

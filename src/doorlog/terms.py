@@ -306,7 +306,7 @@ def _join(out: list[str]) -> str:
     for i, piece in enumerate(out):
         if isinstance(piece, _Glue):
             before = parts[-1][-1:] if parts else ""
-            after = next((p[:1] for p in out[i + 1:] if p), "")
+            after = next((out[j][:1] for j in range(i + 1, len(out)) if out[j]), "")
             spaced_after = after in _SYMBOL_CHARS or (
                 after == "(" and type(piece) is _PrefixGlue)
             piece = (" " if before and before in _SYMBOL_CHARS else "") + piece + (

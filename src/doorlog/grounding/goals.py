@@ -45,6 +45,15 @@ Answers = list[tuple[Term_, int]]
 """A table's answers: (instance of the call, literal; 0 when certainly true)."""
 
 
+def _flat(chain: tuple) -> Literals:
+    """The literals of a chain ``(newest, (older, (... ())))``, oldest first."""
+    parts = []
+    while chain:
+        parts.append(chain[0])
+        chain = chain[1]
+    return tuple(lit for part in reversed(parts) for lit in part)
+
+
 class GoalSolver:
     """Generators that solve goals for the engine (mixed into ``Grounder``)."""
 
@@ -55,18 +64,32 @@ class GoalSolver:
 
         Depth-first, as Prolog proves it: each solution of a goal is carried
         through the rest before the next is tried, so side effects (``write/1``)
-        come in proof order, and no list of partial solutions is held per goal.
+        come in proof order.  One store of bindings is extended and undone
+        through a trail, and literals are chained, so a long conjunction costs
+        linear time: nothing is copied per goal, only per solution.
         """
         solutions: list[Solution] = []
-        stack: list[tuple[int, Bindings, Literals]] = [(0, bindings, ())]
+        store = dict(bindings)
+        trail: list[tuple[Var, Term_ | None]] = []   # (variable, value it had, or None)
+        stack: list[tuple[int, int, Bindings, tuple]] = [(0, 0, {}, ())]
         while stack:
-            index, b, lits = stack.pop()
+            index, height, ext, lits = stack.pop()
+            while len(trail) > height:
+                var, old = trail.pop()
+                if old is None:
+                    del store[var]
+                else:
+                    store[var] = old
+            for var, value in ext.items():
+                trail.append((var, store.get(var)))
+                store[var] = value
             if index == len(goals):
-                solutions.append((b, lits))
+                solutions.append((dict(store), _flat(lits)))
                 continue
-            found = yield from self._solve_goal(substitute(goals[index], b), calls)
-            stack.extend((index + 1, {**b, **ext} if ext else b, lits + more)
-                         for ext, more in reversed(found))
+            found = yield from self._solve_goal(substitute(goals[index], store), calls)
+            below = len(trail)
+            stack.extend((index + 1, below, more_bindings, (more, lits) if more else lits)
+                         for more_bindings, more in reversed(found))
         return solutions
 
     def _solve_goal(self, goal: Term_, calls: Mode = Mode.CALL):
