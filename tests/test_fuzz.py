@@ -228,6 +228,9 @@ def test_shards_split_one_seed_between_parallel_runs():
     assert [c["programs"] for c in counts] == [3, 2]   # indices 0, 2, 4 and 1, 3
     for key in ("generated", "mutated", "pathological", "enumerated", "parsed"):
         assert counts[0][key] + counts[1][key] == whole[key], key
+    # every k-th step by place in the shard: the odd shard gets its CLI runs too
+    cli = Settings(**{**quick.__dict__, "cli_every": 2, "shard": (1, 2)})
+    assert run_programs(cli, Recorder(None))["runs: cli"] == 1   # indices 1 and 3
 
 
 @pytest.mark.parametrize("kind,n", [("door", 5), ("lfi", 20), ("api", 30)])

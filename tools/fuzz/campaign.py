@@ -185,11 +185,17 @@ def same_fault(found: Failure, original: Failure) -> bool:
 
 def steps_of(settings: Settings, index: int) -> tuple[str, ...]:
     steps = ("roundtrip", *API_STEPS)
-    if settings.cli_every and index % settings.cli_every == 0:
+    if settings.cli_every and every(settings, index, settings.cli_every):
         steps += ("cli",)
-    if settings.process_every and index % settings.process_every == 0:
+    if settings.process_every and every(settings, index, settings.process_every):
         steps += ("cli-process",)
     return steps
+
+
+def every(settings: Settings, index: int, k: int) -> bool:
+    """Whether program ``index`` is a k-th one of its shard: counted by its place in
+    the shard, so that a shard of odd indices still gets its share of every step."""
+    return (index // settings.shard[1]) % k == 0
 
 
 def count_source(counts: Counter, source: Source, replies: dict[str, dict]) -> None:
@@ -230,7 +236,7 @@ def run_programs(settings: Settings, recorder: Recorder,
             count_source(counts, source, replies)
             failures = checker.judge(replies, source.expected)
             if settings.problog and source.kind == "generated" and \
-                    index % settings.problog_every == 0 and "api-bdd" in replies:
+                    every(settings, index, settings.problog_every) and "api-bdd" in replies:
                 run = run_problog(settings.problog, source.text, settings.problog_timeout)
                 counts["runs: problog"] += 1
                 counts["problog timeouts"] += run.error == "timeout"
