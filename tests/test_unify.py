@@ -104,7 +104,7 @@ def test_a_renamed_instance_is_the_instance_of_the_renaming(goal, head, other):
     result = renamed_instance(goal, lazy, bindings)
     assert lazy.keys() == mapping.keys() | variables(goal)
     assert result == substitute(rename(goal, dict(lazy)), bindings)   # the same fresh ones
-    assert all(v not in variables(result) for v in variables(goal) - mapping.keys())
+    assert all(type(lazy[v]) is Var and lazy[v] is not v for v in variables(goal) - mapping.keys())
     assert renamed_instance(goal, lazy, bindings) == result   # a later goal reuses them
 
 
