@@ -187,43 +187,15 @@ def renamed_instance(term: Term_, mapping: dict[Var, Term_], bindings: Bindings)
     """
     if type(term) is Term and term.ground:
         return term
-    try:
-        return _renamed_instance(term, mapping, bindings, 0)
-    except _TooDeep:
-        return substitute(rename(term, mapping), bindings)
 
+    def instance(var: Var) -> Term_:
+        new = mapping.get(var)
+        if new is None:
+            new = mapping[var] = Var(var.name)
+            return new
+        return substitute(new, bindings)
 
-def _renamed_instance(term: Term_, mapping: dict[Var, Term_], bindings: Bindings,
-                      depth: int) -> Term_:
-    kind = type(term)
-    if kind is Var:
-        return _renamed_variable(term, mapping, bindings, depth)
-    if kind is not Term or term.ground:
-        return term
-    if depth > SHALLOW:
-        raise _TooDeep
-    args = []
-    for arg in term.args:
-        kind = type(arg)
-        if kind is Var:
-            args.append(_renamed_variable(arg, mapping, bindings, depth + 1))
-        elif kind is Term and not arg.ground:
-            args.append(_renamed_instance(arg, mapping, bindings, depth + 1))
-        else:
-            args.append(arg)
-    return Term(term.functor, tuple(args), term.quoted, term.location)
-
-
-def _renamed_variable(var: Var, mapping: dict[Var, Term_], bindings: Bindings,
-                      depth: int) -> Term_:
-    new = mapping.get(var)
-    if new is None:
-        new = mapping[var] = Var(var.name)
-        return new
-    kind = type(new)
-    if kind is Var or (kind is Term and not new.ground):
-        return _substitute(new, bindings, depth)
-    return new
+    return _map_variables(term, instance)
 
 
 def unify_renamed(pattern: Term_, term: Term_, mapping: dict[Var, Term_],
