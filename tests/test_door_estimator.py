@@ -134,7 +134,7 @@ def test_marginal_point_probabilities_sum_the_action_out(fitted):
     asked of the model's own circuit with the action observed."""
     from doorlog.door.counting import evidence
     from doorlog.door.features import feature_codes
-    from doorlog.door.model import ACTION_ATOMS
+    from doorlog.door.supports import ACTION_ATOMS
 
     door = X[45:46]
     _, marginal = fitted.predict_proba(door)

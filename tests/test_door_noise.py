@@ -11,7 +11,7 @@ import pytest
 from doorlog.batch import BatchQuery
 from doorlog.door.data import ACTIONS, read_table
 from doorlog.door.features import FEATURE_VALUES, FEATURES, Thresholds, feature_codes
-from doorlog.door.model import ACTION_ATOMS, FEATURE_ATOMS, POINT_ATOMS, DoorModel
+from doorlog.door.model import DoorModel
 from doorlog.door.noise import (
     COMBINATIONS,
     SAMPLES,
@@ -26,6 +26,7 @@ from doorlog.door.noise import (
     perturb,
 )
 from doorlog.door.soft import hard_answers, soft_answers, virtual_evidence_program
+from doorlog.door.supports import ACTION_ATOMS, FEATURE_ATOMS, POINT_ATOMS
 from doorlog.program import Program
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Iterable
 from pathlib import Path
 
 from doorlog.errors import InvalidFileError
@@ -22,8 +23,10 @@ def check_writable(path: str | Path) -> None:
         raise InvalidFileError(f"Cannot write {target}: the folder {folder} is not writable")
 
 
-def write_atomically(path: str | Path, data: str | bytes) -> None:
-    """Write ``data`` to a temporary file beside ``path``, then rename it over ``path``.
+def write_atomically(path: str | Path, data: str | bytes | Iterable[str]) -> None:
+    """Write ``data`` (or its pieces, as they come) to a temporary file beside
+    ``path``, then rename it over ``path``: a piece that fails to come leaves
+    ``path`` as it was.
 
     The file gets the mode a plain ``open(path, "w")`` would give it: an existing
     file's own, else 0666 less the umask (a temporary file is created 0600, and
@@ -40,7 +43,7 @@ def write_atomically(path: str | Path, data: str | bytes) -> None:
     try:
         os.chmod(temporary, _file_mode(target))
         with os.fdopen(handle, mode, **({} if mode == "wb" else {"encoding": "utf-8"})) as out:
-            out.write(data)
+            out.writelines([data] if isinstance(data, str | bytes) else data)
         os.replace(temporary, target)
     except OSError as error:
         Path(temporary).unlink(missing_ok=True)

@@ -14,7 +14,7 @@ import argparse
 import json
 import pathlib
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Iterator
 from typing import TYPE_CHECKING, Protocol
 
 from doorlog.door.experiment_command import add_experiment_command
@@ -73,23 +73,23 @@ def register(cli: CommandLine) -> None:
 
 
 def learn_csv_command(args: argparse.Namespace) -> int:
-    """``doorlog learn THEORY doors.csv``: discretise, learn, smooth, write."""
-    from doorlog.door.data import read_table
+    """``doorlog learn THEORY doors.csv``: discretise, learn, smooth, write; the CSV
+    is read in chunks (``--chunk-size``), so memory does not grow with it."""
     from doorlog.door.model import DoorModel
+    from doorlog.door.sources import DoorCsvSource
+    from doorlog.lfi.sources import CHUNK
 
-    unsupported = [flag for flag, value in (("--chunk-size", args.chunk_size),
-                                            ("--workers", args.workers),
+    unsupported = [flag for flag, value in (("--workers", args.workers),
                                             ("--scheduler", args.scheduler)) if value]
     if unsupported:
         raise DoorlogError(f"{', '.join(unsupported)}: not for a doors CSV (its distinct doors "
-                           "are learnt from in memory)")
+                           "are learnt from in one process)")
     if args.output:
         check_writable(args.output)
-    table = read_table(args.examples)
     options = {"knowledge": args.knowledge} if args.knowledge else {}
     model = DoorModel(args.model, thresholds=thresholds_option(args), max_iter=args.max_iter,
                       min_improvement=args.min_improvement, seed=args.seed,
-                      **options).fit(table)
+                      **options).fit(DoorCsvSource(args.examples, chunk=args.chunk_size or CHUNK))
     summary = model.summary_
     if args.output:
         model.save(args.output)
@@ -127,6 +127,8 @@ def predict_command(args: argparse.Namespace) -> int:
     if args.output:
         check_writable(args.output)
     model = load_model(args.model, thresholds_option(args))
+    if args.csv and not (args.json or args.explain):
+        return _predict_csv(model, args)
     if args.csv:
         table = read_table(args.csv, require_labels=False)
     else:
@@ -141,18 +143,39 @@ def predict_command(args: argparse.Namespace) -> int:
         _write(args.output, output)
         return 0
     answers = model.answer(table, box_sigma=noise_option(args))
-    summary = _accuracy(table, answers) if args.csv else None
-    if args.json:
-        predictions = [p.to_dict() for p in answers.predictions()]
-        data = predictions[0] if not args.csv else (
-            {"predictions": predictions} | (summary.to_dict() if summary else {}))
-        output = json.dumps(data, indent=1) + "\n"
-    elif args.csv:
-        output = _csv_lines(answers)
+    if args.csv:  # --json
+        summary = _accuracy(table, answers)
+        output = json.dumps({"predictions": [p.to_dict() for p in answers.predictions()]} |
+                            (summary.to_dict() if summary else {}), indent=1) + "\n"
+    elif args.json:
+        output = json.dumps(answers.predictions()[0].to_dict(), indent=1) + "\n"
     else:
         output = _describe(answers.predictions()[0])
     _write(args.output, output)
-    if summary and not args.json:
+    return 0
+
+
+def _predict_csv(model: DoorModel, args: argparse.Namespace) -> int:
+    """``predict --csv`` as CSV lines, the doors read and answered a chunk at a
+    time, so memory does not grow with the file (``--json`` and ``--explain``
+    build one document, in memory); with labels, the accuracy on stderr (on
+    stdout with ``-o``)."""
+    from doorlog.door.data import read_tables
+    from doorlog.lfi.sources import CHUNK
+
+    summary = None
+
+    def lines() -> Iterator[str]:
+        nonlocal summary
+        yield "id,action,p_action,action_point,p_action_point,unobserved\n"
+        for table in read_tables(args.csv, CHUNK, require_labels=False):
+            answers = model.answer(table, box_sigma=noise_option(args))
+            part = _accuracy(table, answers)
+            summary = part if summary is None else summary + part if part else summary
+            yield _csv_lines(answers)
+
+    _write(args.output, lines())
+    if summary:
         (sys.stdout if args.output else sys.stderr).write(summary.text())
     return 0
 
@@ -160,11 +183,11 @@ def predict_command(args: argparse.Namespace) -> int:
 ENDS = ("xmin", "ymin", "xmax", "ymax")
 
 
-def _write(path: str | None, output: str) -> None:
+def _write(path: str | None, output: str | Iterable[str]) -> None:
     if path:
         write_atomically(path, output)
     else:
-        sys.stdout.write(output)
+        sys.stdout.writelines([output] if isinstance(output, str) else output)
 
 
 def load_model(name: str, thresholds: Thresholds | None) -> DoorModel:
@@ -188,17 +211,16 @@ def load_model(name: str, thresholds: Thresholds | None) -> DoorModel:
 
 
 def _csv_lines(answers: DoorAnswers) -> str:
-    """One line per door; the part after the id is the same for doors with the
-    same features, so it is written once per distinct combination."""
+    """One line per door (no header); the part after the id is the same for doors
+    with the same features, so it is written once per distinct combination."""
     from doorlog.door.data import ACTION_POINTS, ACTIONS
 
     d = answers.distinct
     tails = [f"{ACTIONS[a]},{d.action_proba[k, a]:.6f},{ACTION_POINTS[p]},"
              f"{d.point_given_action[k, p]:.6f},{' '.join(d.unobserved[k])}\n"
              for k, (a, p) in enumerate(zip(d.action, d.point, strict=True))]
-    return "".join(["id,action,p_action,action_point,p_action_point,unobserved\n",
-                    *(f"{door_id},{tails[k]}" for door_id, k in zip(answers.ids, answers.rows,
-                                                                    strict=True))])
+    return "".join(f"{door_id},{tails[k]}"
+                   for door_id, k in zip(answers.ids, answers.rows, strict=True))
 
 
 def _accuracy(table, answers: DoorAnswers):

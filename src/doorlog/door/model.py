@@ -29,26 +29,18 @@ from __future__ import annotations
 import json
 import numbers
 import pathlib
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import replace
 
 import numpy as np
 
 from doorlog.batch import BatchQuery
 from doorlog.door.answers import DoorAnswers, FitSummary, Prediction
-from doorlog.door.counting import (
-    distinct_rows,
-    evidence,
-    label_codes,
-)
+from doorlog.door.counting import distinct_rows, evidence
 from doorlog.door.data import ACTION_POINTS, ACTIONS
 from doorlog.door.estimator import Estimator, InvalidParameter, not_fitted
 from doorlog.door.explain import Explanation, explain
-from doorlog.door.features import (
-    Thresholds,
-    ThresholdsError,
-    feature_codes,
-)
+from doorlog.door.features import Thresholds, ThresholdsError, feature_codes
 from doorlog.door.inputs import as_table
 from doorlog.door.noise import NoiseModel, door_sigmas, feature_distribution
 from doorlog.door.remedies import (
@@ -59,23 +51,18 @@ from doorlog.door.remedies import (
 )
 from doorlog.door.soft import (
     concatenated,
-    expected_rows,
     hard_answers,
     posterior_weights,
     soft_answers,
 )
-from doorlog.door.supports import (
-    ACTION_ATOMS,
-    FEATURE_ATOMS,
-    POINT_ATOMS,
-    parameter_values,
-)
+from doorlog.door.sources import DoorCsvSource
+from doorlog.door.supports import parameter_values
 from doorlog.door.theories import CompiledTheory, TheoryCache, model_batch, theory_path
+from doorlog.door.training import streamed_rows, table_rows, weighted_examples
 from doorlog.errors import DoorlogError, InvalidFileError
 from doorlog.kc.circuit import compilers
-from doorlog.lfi import Example, LearnResult, learn
+from doorlog.lfi import LearnResult, learn
 from doorlog.lfi.parameters import Parameter, find_parameters, learnt_text
-from doorlog.parser import parse_term
 
 THRESHOLDS_TAG = "% doorlog-thresholds: "
 """A learnt model file names the discretiser thresholds it was learnt with."""
@@ -152,56 +139,52 @@ class DoorModel(Estimator):
         """Learn the theory's parameters from labelled doors, then smooth them.
 
         ``X`` the doors' boxes and ``y`` their labels, or ``X`` alone as rows
-        that carry their labels (see :mod:`doorlog.door.inputs`).
+        that carry their labels (see :mod:`doorlog.door.inputs`), or a
+        :class:`~doorlog.door.sources.DoorCsvSource`, read in chunks (see
+        :mod:`doorlog.door.training`).
         """
         path, thresholds = self._checked_parameters()
-        table, feature_names = as_table(X, y, require_labels=True)
-        if not len(table):
-            raise DoorModelError("No training doors to learn from")
-        labels = np.column_stack([label_codes(table.actions, ACTIONS),
-                                  label_codes(table.points, ACTION_POINTS)])
-        sigmas = door_sigmas(table, NoiseModel.parse(self.box_sigma))
-        if sigmas.any():
-            codes, door_of, weights = expected_rows(feature_distribution(
-                table.boxes, sigmas, thresholds, seed=self.seed or 0), labels)
+        noise = NoiseModel.parse(self.box_sigma)
+        if isinstance(X, DoorCsvSource):
+            training, feature_names = streamed_rows(X, thresholds, noise, self.seed or 0), None
         else:
-            codes = np.column_stack([feature_codes(table.boxes, thresholds), labels])
-            door_of, weights = np.arange(len(table)), np.ones(len(table))
-        distinct, row_of, _ = distinct_rows(codes)
-        counts = np.bincount(row_of, weights, minlength=len(distinct))
-        first = door_of[distinct]  # each distinct row's first door, and each door's row:
-        inverse = row_of[np.searchsorted(door_of, np.arange(len(table)))]
+            table, feature_names = as_table(X, y, require_labels=True)
+            training = table_rows(table, thresholds, noise, self.seed or 0)
+        if not training.doors:
+            raise DoorModelError("No training doors to learn from")
+        rows, noisy = training.rows, training.noisy
+        counts = np.array(rows.counts)
         source = path.read_text(encoding="utf-8")
         self.theories_ = self.theories or getattr(self, "theories_", None) or TheoryCache()
         theory = self.theories_.theory(path, source, self.seed, self.knowledge)
 
         def describe(k: int) -> str:
-            return table.names.where(int(first[k])) + (
+            return rows.first[k] + (
                 f" (and {counts[k] - 1:g} doors like it)" if counts[k] > 1 else "")
 
         examples, dropped = repair_training(theory.counts.batch,
-                                            [evidence(codes[i]) for i in distinct], describe)
-        noise = weights
+                                            [evidence(np.array(c)) for c in rows.codes], describe)
+        weights = noisy.likelihood if noisy else None
         for _ in range(NOISE_EM_ITERATIONS):
             result, smoothed = self._learn(theory, examples, counts, describe)
-            if not sigmas.any():
+            if noisy is None:
                 break
             weights, change = posterior_weights(
-                theory.counts.batch.with_parameters(parameter_values(smoothed)), examples, noise,
-                row_of, door_of, weights)
-            counts = np.bincount(row_of, weights, minlength=len(distinct))
+                theory.counts.batch.with_parameters(parameter_values(smoothed)), examples,
+                noisy.likelihood, noisy.row_of, noisy.door_of, weights)
+            counts = np.bincount(noisy.row_of, weights, minlength=len(rows.codes))
             if change < NOISE_EM_TOLERANCE:
                 break
-        header = (f"% Learnt by doorlog from {len(table)} doors ({result.iterations} EM "
+        header = (f"% Learnt by doorlog from {training.doors} doors ({result.iterations} EM "
                   f"iterations), Laplace-smoothed with pseudo-count {self.pseudo_count:g}.\n"
                   f"{THRESHOLDS_TAG}{json.dumps(thresholds.to_dict())}\n")
         self._fitted(header + learnt_text(source, smoothed), thresholds,
                      theory.predict.with_parameters(parameter_values(smoothed)), feature_names)
         self.weights_ = {p.name: p.value for p in smoothed}
         self.n_iter_ = result.iterations
-        self.summary_ = FitSummary(len(table), result.iterations, result.log_likelihood,
-                                   _repaired(table.ids, inverse, dropped), result.unsupported,
-                                   len(first))
+        self.summary_ = FitSummary(training.doors, result.iterations, result.log_likelihood,
+                                   training.repaired(dropped), result.unsupported,
+                                   len(rows.codes))
         return self
 
     def _learn(self, theory: CompiledTheory, examples: list[dict[str, bool]],
@@ -406,21 +389,6 @@ class DoorModel(Estimator):
 
 
 # --- small helpers ---------------------------------------------------------------
-
-def weighted_examples(rows: Sequence[Mapping[str, bool]], counts: np.ndarray,
-                       describe: Callable[[int], str]) -> list[Example]:
-    """One learning example per distinct door, weighted by how many doors it stands for."""
-    atoms = {text: parse_term(text) for text in FEATURE_ATOMS + ACTION_ATOMS + POINT_ATOMS}
-    return [Example(tuple((atoms[a], v) for a, v in row.items()), describe(k), float(counts[k]))
-            for k, row in enumerate(rows)]
-
-
-def _repaired(ids: list[str], inverse: np.ndarray,
-              dropped: list[tuple[str, ...]]) -> dict[str, tuple[str, ...]]:
-    """Door id -> features left unobserved, for the doors of the repaired rows."""
-    rows = [k for k, features in enumerate(dropped) if features]
-    return {ids[i]: dropped[inverse[i]] for i in np.flatnonzero(np.isin(inverse, rows))}
-
 
 def _sorted_order(classes: tuple[str, ...]) -> list[int]:
     """Column order that puts ``classes`` in ``classes_``'s (sorted) order."""

@@ -185,6 +185,12 @@ class LabelledAccuracy:
             return None
         return cls(correct, labelled, confusion)
 
+    def __add__(self, other: LabelledAccuracy) -> LabelledAccuracy:
+        """The accuracy over both sets of doors (``predict --csv`` adds chunks)."""
+        return LabelledAccuracy({t: self.correct[t] + other.correct[t] for t in TASKS},
+                                {t: self.labelled[t] + other.labelled[t] for t in TASKS},
+                                {t: self.confusion[t] + other.confusion[t] for t in TASKS})
+
     def to_dict(self) -> dict[str, object]:
         return {"accuracy": {t: self.correct[t] / self.labelled[t] if self.labelled[t] else None
                              for t in TASKS},
