@@ -76,17 +76,29 @@ class Evaluation(Generic[T]):
         return self.times(self.gaps.product(0, self.var[s >> 1]), self.values[s])
 
     def run(self, roots: Sequence[int]) -> None:
-        """Evaluate every signed node below ``roots`` (iterative post-order)."""
-        values, plus, branch = self.values, self.plus, self.branch
+        """Evaluate every signed node below ``roots`` (iterative post-order; the
+        value of a node is :meth:`branch` of both sides, inlined: this loop is hot)."""
+        values, plus, times, gap = self.values, self.plus, self.times, self.gaps.product
+        var, lo, hi, neg, pos = self.var, self.lo, self.hi, self.neg, self.pos
         stack = [s for s in roots if s not in values]
+        push, pop = stack.append, stack.pop
         while stack:
-            s = stack.pop()
+            s = pop()
             if s < 0:
                 s = ~s
-                values[s] = plus[self.var[s >> 1]](branch(s, False), branch(s, True))
+                i, c = s >> 1, s & 1
+                v, low, high = var[i], lo[i] ^ c, hi[i] ^ c
+                values[s] = plus[v](
+                    times(times(neg[v], gap(v + 1, var[low >> 1])), values[low]),
+                    times(times(pos[v], gap(v + 1, var[high >> 1])), values[high]))
             elif s not in values:
-                stack.append(~s)
-                stack.extend(child for child in self.children(s) if child not in values)
+                push(~s)
+                i, c = s >> 1, s & 1
+                low, high = lo[i] ^ c, hi[i] ^ c
+                if low not in values:
+                    push(low)
+                if high not in values:
+                    push(high)
 
 
 def max_path(ev: Evaluation[float], root: int, upto: int) -> list[bool]:
