@@ -22,7 +22,7 @@ from tools.fuzz.generate import GenConfig, constructs, generate
 from tools.fuzz.model import ProgramModel
 from tools.fuzz.mutate import mutate, pathological
 from tools.fuzz.oracles import Failure
-from tools.fuzz.problog import run_problog
+from tools.fuzz.problog import problog_hangs_too, run_problog
 from tools.fuzz.record import Recorder
 from tools.fuzz.render import render
 from tools.fuzz.runner import Worker, run_cli_process
@@ -48,6 +48,7 @@ class Settings:
     problog: str | None = None      # ProbLog's command line (oracle 5), or None
     problog_every: int = 10         # on generated programs whose index k divides
     problog_timeout: float = 30.0
+    hang_check_timeout: float = 60.0  # ProbLog's time on a program doorlog hangs on
     max_seconds: float = 0.0        # stop after this long, whatever n (0: never)
     shard: tuple[int, int] = (0, 1)  # (k, m): only the indices i with i % m == k
     shrink: bool = True
@@ -241,6 +242,11 @@ def run_programs(settings: Settings, recorder: Recorder,
                 counts["runs: problog"] += 1
                 counts["problog timeouts"] += run.error == "timeout"
                 failures += oracles.problog(run, replies["api-bdd"])
+            if settings.problog and any(f.oracle == "hang" for f in failures) and \
+                    problog_hangs_too(settings.problog, source.text, settings.hang_check_timeout):
+                counts["hangs ProbLog cannot answer either"] += 1
+                recorder.add_hard(index, source.text)
+                failures = [f for f in failures if f.oracle != "hang"]
             for failure in failures:
                 if failure.oracle == "hang":   # the shape tells hangs apart
                     failure.message += f" ({source.kind})"

@@ -9,6 +9,12 @@ doorlog's as the enumeration's are (an answer one side leaves out must be 0);
 a ProbLog error must be matched by a doorlog error, and inconsistent evidence
 by ``InconsistentEvidenceError``.  A ProbLog run past its time limit is
 counted, never failed: ProbLog is the one under no contract here.
+
+ProbLog also tells a doorlog hang apart from a program no engine can answer
+(``between(0, 10^400, X)`` with ``X`` tested later is 10^400 proofs to try):
+a program doorlog hangs on and ProbLog does not answer within
+``hang_check_timeout`` either (:func:`problog_hangs_too`) is counted as
+such and kept in ``OUT/hard/``, not failed.
 """
 
 from __future__ import annotations
@@ -58,3 +64,8 @@ def run_problog(command: str, text: str, timeout: float) -> ProblogRun:
         if found:
             answers[found.group(1)] = float(found.group(2))
     return ProblogRun(answers)
+
+
+def problog_hangs_too(command: str, text: str, timeout: float) -> bool:
+    """Whether ProbLog, too, gives no answer (nor error) within ``timeout`` seconds."""
+    return run_problog(command, text, timeout).error == "timeout"

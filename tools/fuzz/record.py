@@ -7,6 +7,8 @@ Layout of ``OUT/``:
   smallest input found that fails the same way, when shrunk) and
   ``failure.json`` (oracle, step, kind, message, signature, seed and index).
 - ``failures.jsonl``: one line per failure, as it is found.
+- ``hard/INDEX.pl``: programs doorlog hung on that ProbLog 2.3 cannot answer
+  either (see :mod:`tools.fuzz.problog`); counted, not failures.
 - ``summary.json``: the counts and every signature with its number of
   failures and the folder of its first example (rewritten as the run goes).
 
@@ -71,6 +73,13 @@ class Recorder:
         if shrunk is not None:
             entry["shrunk"] = shrunk[:2000]
         self.examples.setdefault(failure.signature, entry)
+
+    def add_hard(self, index: int, text: str) -> None:
+        """Keep a program that neither engine answers in time."""
+        if self.out:
+            (self.out / "hard").mkdir(exist_ok=True)
+            (self.out / "hard" / f"{index:06d}.pl").write_text(text, encoding="utf-8",
+                                                               errors="surrogatepass")
 
     def summary(self, counts: dict) -> dict:
         return {"counts": dict(counts), "failures": self.count,
