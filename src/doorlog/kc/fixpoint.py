@@ -37,6 +37,7 @@ def least_solution(bdd: BDD, equations: dict[int, int], deps: dict[int, set[int]
     functions need substituting back.
     """
     eqs = dict(equations)
+    loops = {atom for atom, d in deps.items() if atom in d}
     deps = {atom: set(d) - {atom} for atom, d in deps.items()}
     users: dict[int, set[int]] = {atom: set() for atom in eqs}
     for atom, d in deps.items():
@@ -54,7 +55,7 @@ def least_solution(bdd: BDD, equations: dict[int, int], deps: dict[int, set[int]
         atom = entry[2]
         if atom not in order and entry == key(atom):  # else a stale entry
             touched = users[atom] | deps[atom]
-            _eliminate(bdd, atom, eqs, deps, users, level_of)
+            _eliminate(bdd, atom, eqs, deps, users, level_of, loops)
             order[atom] = None
             for other in touched:
                 heapq.heappush(heap, key(other))
@@ -62,14 +63,22 @@ def least_solution(bdd: BDD, equations: dict[int, int], deps: dict[int, set[int]
 
 
 def _eliminate(bdd: BDD, atom: int, eqs: dict[int, int], deps: dict[int, set[int]],
-               users: dict[int, set[int]], level_of: dict[int, int]) -> None:
-    """Solve ``atom`` for itself and substitute the result into its users."""
+               users: dict[int, set[int]], level_of: dict[int, int], loops: set[int]) -> None:
+    """Solve ``atom`` for itself and substitute the result into its users.
+
+    ``loops`` holds (at least) the atoms whose equation mentions their own
+    variable: only theirs need the restriction, a walk over the whole
+    function (an atom's own variable enters its equation with a solution
+    that depended on it).
+    """
     level = level_of[atom]
-    solved = bdd.restrict(eqs[atom], {level: False})
+    solved = bdd.restrict(eqs[atom], {level: False}) if atom in loops else eqs[atom]
     eqs[atom] = solved
     own = deps[atom]
     for user in users[atom]:
         eqs[user] = bdd.compose(eqs[user], level, solved)
+        if user in own:
+            loops.add(user)
         deps[user].discard(atom)
         deps[user] |= own - {user}
         for dep in own - {user}:
