@@ -201,18 +201,11 @@ CONSTRUCTS = [
     "evidence single", "evidence neg"]
 
 
-def known_bug(failure, text: str) -> str | None:
-    """The id of a still-open bug of tools/fuzz/BUGS.md that explains a failure of the CI runs,
-    judged from the failure *and* its input (so a new fault with the same symptom is
-    not explained away).  A fixed bug is not listed: if it comes back, the CI fails."""
-    if failure.oracle == "hang" and re.search(r"numlist\(1, \d{4,}, L\)", text):
-        return "B7"
-    return None
-
-
 def unexplained(recorder: Recorder) -> list[dict]:
+    """Every failure of a CI run, with its input.  No bug of tools/fuzz/BUGS.md is
+    open, so none is explained away: a fixed bug that comes back fails the CI."""
     return [failure.to_dict() | where | {"input": text[:300]}
-            for failure, where, text in recorder.kept if known_bug(failure, text) is None]
+            for failure, where, text in recorder.kept]
 
 
 @pytest.fixture(scope="module")
@@ -319,9 +312,9 @@ FIXED_ANSWERS = [   # the values by hand: an odd number of negations of a, one o
     pytest.param(wide_disjunction(5000), {"g": 0.75}, LARGE_RUNS, id="B3-wide-disjunction"),
     pytest.param("a('x\\q\ny').\nquery(a(X)).\n", {"a('x\\\\q\\ny')": 1.0}, ALL_RUNS,
                  id="B6-undefined-escape-kept"),
-    pytest.param(":- use_module(library(lists)).\nq(S) :- numlist(1, 3000, L), "
-                 "sum_list(L, S).\nquery(q(S)).\n", {"q(4501500)": 1.0},   # 3000 * 3001 / 2
-                 ("api-bdd",), id="B7-numlist-sum-3000"),
+    pytest.param(":- use_module(library(lists)).\nq(S) :- numlist(1, 10000, L), "
+                 "sum_list(L, S).\nquery(q(S)).\n", {"q(50005000)": 1.0},  # 10000 * 10001 / 2
+                 LARGE_RUNS, id="B7-numlist-sum-10000"),
     pytest.param(rule_chain(3000), {"p0": 0.5}, LARGE_RUNS, id="B15-rule-chain"),
     pytest.param(long_conjunction(100_000), {"q": 1.0}, ("roundtrip", "api-bdd"),
                  id="B21-long-conjunction-prints"),

@@ -10,6 +10,7 @@ SQLite files written in ``tmp_path``.
 from __future__ import annotations
 
 import pathlib
+import re
 import sqlite3
 
 import pytest
@@ -244,3 +245,41 @@ def test_use_module_with_an_import_list_loads_the_library_as_problog(tmp_path):
 
 def test_dbreference_always_fails_as_in_problog():
     assert list(answers("", "x", "dbreference(X)")) == []
+
+
+LISTS = ":- use_module(library(lists))."
+
+
+@pytest.mark.parametrize("fast, clauses", [
+    ("numlist(1, 5, L)", "lists_numlist(1, 5, L)"),
+    ("numlist(-2, 1, L)", "lists_numlist(-2, 1, L)"),
+    ("numlist(3, 3, L)", "lists_numlist(3, 3, L)"),
+    ("numlist(4, 2, L)", "lists_numlist(4, 2, L)"),
+    ("numlist(1, 3, [1|L])", "lists_numlist(1, 3, [1|L])"),
+    ("numlist(1, 3, [2|L])", "lists_numlist(1, 3, [2|L])"),
+    ("numlist(1.0, 3.0, L)", "lists_numlist(1.0, 3.0, L)"),
+    ("numlist(1, 3.0, L)", "lists_numlist(1, 3.0, L)"),
+    ("sum_list([1, 2, 3], L)", "lists_sum([1, 2, 3], 0, L)"),
+    ("sum_list([], L)", "lists_sum([], 0, L)"),
+    ("sum_list([0.1, 0.2, 0.3], L)", "lists_sum([0.1, 0.2, 0.3], 0, L)"),
+    ("sum_list([1, 2.5, 100000000000000000000], L)",
+     "lists_sum([1, 2.5, 100000000000000000000], 0, L)"),
+    ("sum_list([1 + 2, 3], L)", "lists_sum([1 + 2, 3], 0, L)"),
+    ("sum_list([1, 2], 3.0)", "lists_sum([1, 2], 0, 3.0)"),
+])
+def test_numlist_and_sum_list_in_one_step_give_what_their_clauses_give(fast, clauses):
+    assert answers(LISTS, "L", fast) == answers(LISTS, "L", clauses)
+
+
+def test_numlist_and_sum_list_of_ten_thousand_numbers():
+    assert answers(LISTS, "S", "numlist(1, 10000, L), sum_list(L, S)") == {"50005000": 1.0}
+
+
+@pytest.mark.parametrize("goal, error", [
+    ("numlist(X, 3, L)", "Invalid argument types for call to '</2'"),
+    ("sum_list([a], S)", "Unknown function 'a'/0"),
+    ("sum_list([1|T], S)", "Invalid argument types for call to 'is/2'"),
+])
+def test_numlist_and_sum_list_outside_the_one_step_cases_keep_their_errors(goal, error):
+    with pytest.raises(DoorlogError, match=re.escape(error)):
+        answers(LISTS, "x", goal)

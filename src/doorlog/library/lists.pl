@@ -78,8 +78,14 @@ make_list(0, _, []).
 make_list(N, X, [X|T]) :- N > 0, N1 is N - 1, make_list(N1, X, T).
 
 % numlist(+Low, +High, ?List): List is [Low, Low+1, ..., High]; fails if Low > High.
-numlist(Low, Low, [Low]).
-numlist(Low, High, [Low|Rest]) :- Low < High, Low1 is Low + 1, numlist(Low1, High, Rest).
+% Integer bounds take one builtin step, which gives what the clauses give.
+numlist(Low, High, List) :-
+    ( integer(Low), integer(High) -> '$numlist'(Low, High, List)
+    ; lists_numlist(Low, High, List) ).
+
+lists_numlist(Low, Low, [Low]).
+lists_numlist(Low, High, [Low|Rest]) :-
+    Low < High, Low1 is Low + 1, lists_numlist(Low1, High, Rest).
 
 % same_length(?L1, ?L2): the lists have the same length (enumerates lengths
 % if both are open).
@@ -185,7 +191,9 @@ lists_permutation(Xs, [Y|Ys]) :- select(Y, Xs, Rest), lists_permutation(Rest, Ys
 % --- numbers and extremes ------------------------------------------------------------
 
 % sum_list(+List, ?Sum) and its old name sumlist/2; the empty sum is 0.
-sum_list(List, Sum) :- lists_sum(List, 0, Sum).
+% A proper list of numbers takes one builtin step, which gives what the clauses give.
+sum_list(List, Sum) :-
+    ( '$sum_numbers'(List, Total) -> Sum = Total ; lists_sum(List, 0, Sum) ).
 sumlist(List, Sum) :- sum_list(List, Sum).
 
 lists_sum([], Sum, Sum).

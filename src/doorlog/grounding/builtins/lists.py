@@ -1,20 +1,24 @@
-"""Builtins on lists: ``length/2`` and the sorts (standard order of terms)."""
+"""Builtins on lists: ``length/2``, the sorts (standard order of terms), and the
+one-step cases of library(lists)' ``numlist/3`` and ``sum_list/2``."""
 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 
 from doorlog.errors import CallModeError, InvalidArgumentType
+from doorlog.grounding.arithmetic import evaluate, number_term
 from doorlog.grounding.builtins import (
     Args,
     argument_error,
     builtin,
     check_mode,
+    is_int,
     unified,
 )
 from doorlog.grounding.standard_order import sort_terms
 from doorlog.grounding.unify import Bindings
 from doorlog.terms import (
+    NIL,
     Number,
     Term,
     Term_,
@@ -41,6 +45,33 @@ def length(args: Args, goal: Term) -> Iterator[Bindings]:
     if missing < 0:
         return iter(())
     return unified((lst, make_list([*items, *(Var() for _ in range(missing))])))
+
+
+@builtin("$numlist", 3)
+def numlist(args: Args, goal: Term) -> Iterator[Bindings]:
+    """``numlist/3`` of two integers in one step: library(lists) calls it when both
+    bounds are integers, where its clauses (one call per element) give exactly
+    this list, or fail if the low bound is above the high one; it fails
+    otherwise, and the library's clauses answer."""
+    low, high, lst = args
+    if not (is_int(low) and is_int(high)) or low.value > high.value:
+        return iter(())
+    return unified((lst, make_list([Number(i) for i in range(low.value, high.value + 1)])))
+
+
+@builtin("$sum_numbers", 2)
+def sum_numbers(args: Args, goal: Term) -> Iterator[Bindings]:
+    """The sum of a proper list of numbers in one step, added left to right from
+    0 by ``is/2``'s own ``+`` and rounding, as library(lists)' ``sum_list/2``
+    clauses give it; fails for anything else (a partial list, an element to
+    evaluate), which the library's clauses then answer, errors included."""
+    items, tail = list_items(args[0])
+    if tail != NIL or any(type(item) is not Number for item in items):
+        return iter(())
+    total: Term_ = Number(0)
+    for item in items:
+        total = number_term(evaluate(Term("+", (total, item)), goal.location))
+    return unified((args[1], total))
 
 
 def _sorted(args: Args, goal: Term, mode: str = "L*", **how) -> Iterator[Bindings]:
