@@ -11,7 +11,7 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
-def test_kc_and_compilation_pass_mypy_strict() -> None:
+def test_kc_compilation_and_tasks_pass_mypy_strict() -> None:
     pytest.importorskip("mypy", reason="mypy is in the test extra")
     result = subprocess.run([sys.executable, "-m", "mypy"], cwd=ROOT, capture_output=True,
                             text=True, timeout=600)

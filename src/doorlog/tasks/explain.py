@@ -128,8 +128,8 @@ def readable(formula: Formula, tested: list[tuple[int, bool]],
     for var, value in tested:
         label, group = formula.labels[var], group_of.get(var)
         if type(label) is NoneVariable and value and group is not None:
-            literals.update((formula.labels[member], False) for member in formula.groups[group]
-                            if type(formula.labels[member]) is ChoiceVariable)
+            heads = (formula.labels[member] for member in formula.groups[group])
+            literals.update((head, False) for head in heads if isinstance(head, ChoiceVariable))
         elif type(label) is ChoiceVariable and (value or group not in chosen):
             literals[label] = value
     return [(names[label], value) for label, value in sorted(literals.items())]

@@ -29,6 +29,7 @@ from typing import Any
 from doorlog.compilation.translate import formula_for
 from doorlog.grounding.ground_program import CERTAIN, GroundProgram
 from doorlog.inference import Observation
+from doorlog.terms import Term
 
 FORMATS = ("pl", "dot", "cnf", "json")
 Body = tuple[int, tuple[int, ...]]
@@ -62,8 +63,8 @@ class Ground:
         for node in self.nodes:
             if node in self.program.choices:
                 label = self.program.choices[node].label
-                names[node] = str(label.args[0]) if getattr(label, "functor", None) == \
-                    RULE_CHOICE else str(label)
+                names[node] = str(label.args[0]) if isinstance(label, Term) and \
+                    label.functor == RULE_CHOICE else str(label)
                 continue
             label = self.program.atom_labels.get(node)
             if label is not None and not isinstance(label, tuple):
@@ -195,7 +196,8 @@ class Ground:
         """
         from doorlog.kc.ddnnf.cnf import encode
 
-        roots = {f"query {name}": (lit,) for name, lit in self.queries.items() if lit}
+        roots: dict[str, tuple[int, ...]] = {
+            f"query {name}": (lit,) for name, lit in self.queries.items() if lit}
         roots |= {f"evidence {o.name}": (o.literal if o.value else -o.literal,)
                   for o in self.evidence if o.literal}
         formula = formula_for(self.program, self.nodes, roots)

@@ -71,16 +71,17 @@ def _search(circuit: Circuit, literals: list[int]) -> tuple[dict[int, bool] | No
     z = circuit.wmc("evidence", weights)
     if z <= 0.0:
         return None, -math.inf
-    best: list[object] = [None, 0.0]  # values, count
+    best: tuple[dict[int, bool] | None, float] = (None, 0.0)  # values, count
 
     def count() -> float:
         return circuit.wmc("evidence", weights)
 
     def visit(depth: int, assigned: dict[int, bool], bound: float) -> None:
+        nonlocal best
         if bound <= best[1]:
             return
         if depth == len(literals):
-            best[0], best[1] = dict(assigned), bound
+            best = dict(assigned), bound
             return
         var = indicator[literals[depth]]
         branches = []
@@ -96,7 +97,7 @@ def _search(circuit: Circuit, literals: list[int]) -> tuple[dict[int, bool] | No
         weights[var] = (1.0, 1.0)
 
     visit(0, {}, z)
-    if best[0] is None:  # every count underflowed: the evidence is far below a float
+    values, best_count = best
+    if values is None:  # every count underflowed: the evidence is far below a float
         raise InconsistentEvidenceError("MAP needs an evidence probability above 1e-308")
-    values: dict[int, bool] = best[0]  # type: ignore[assignment]
-    return values, math.log(float(best[1])) - math.log(z)
+    return values, math.log(best_count) - math.log(z)
