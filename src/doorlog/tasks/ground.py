@@ -29,7 +29,6 @@ from typing import Any
 from doorlog.compilation.translate import formula_for
 from doorlog.grounding.ground_program import CERTAIN, GroundProgram
 from doorlog.inference import Observation
-from doorlog.terms import Term
 
 FORMATS = ("pl", "dot", "cnf", "json")
 Body = tuple[int, tuple[int, ...]]
@@ -63,8 +62,8 @@ class Ground:
         for node in self.nodes:
             if node in self.program.choices:
                 label = self.program.choices[node].label
-                names[node] = str(label.args[0]) if isinstance(label, Term) and \
-                    label.functor == RULE_CHOICE else str(label)
+                head = _rule_head(label)
+                names[node] = str(label if head is None else head)
                 continue
             label = self.program.atom_labels.get(node)
             if label is not None and not isinstance(label, tuple):
@@ -238,3 +237,12 @@ class Ground:
         if form == "json":
             return json.dumps(self.to_json(), indent=1) + "\n"
         return {"pl": self.to_pl, "dot": self.to_dot, "cnf": self.to_cnf}[form]()
+
+
+def _rule_head(label: object) -> object | None:
+    """The head ``h`` a probabilistic rule's choice label ``'$choice'(h)`` stands for,
+    else None (labels are terms, which this layer reads without importing them)."""
+    if getattr(label, "functor", None) != RULE_CHOICE:
+        return None
+    args: tuple[object, ...] = getattr(label, "args", ())
+    return args[0]
