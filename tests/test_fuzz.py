@@ -137,22 +137,27 @@ def test_the_watchdog_reports_a_hang_and_restarts_the_worker():
         assert reply["answers"] == {"a": 0.25} and worker.restarts == 1
 
 
-@pytest.mark.parametrize("problog_hangs", [True, False])
-def test_a_hang_problog_cannot_answer_either_is_counted_not_failed(tmp_path, problog_hangs):
-    problog = tmp_path / "problog"
-    problog.write_text("#!/bin/sh\n" + ("sleep 30\n" if problog_hangs else "exit 0\n"))
-    problog.chmod(0o755)
+@pytest.mark.parametrize("problog, hard", [
+    ("sleep 30", True),                                                 # no answer in time
+    ("echo 'An unexpected error has occurred.'; exit 1", True),         # its own crash
+    ("echo 'NonGroundProbabilisticClause: at 1:1.'; exit 1", False),    # an error: an answer
+    ("exit 0", False),                                                  # answers (none)
+])
+def test_a_hang_problog_cannot_answer_either_is_counted_not_failed(tmp_path, problog, hard):
+    command = tmp_path / "problog"
+    command.write_text(f"#!/bin/sh\n{problog}\n")
+    command.chmod(0o755)
     settings = Settings(n=2, seed="hard", budget=0.001, cli_every=0, process_every=0,
-                        mix=(0.0, 0.0), shrink=False, problog=str(problog),
+                        mix=(0.0, 0.0), shrink=False, problog=str(command),
                         hang_check_timeout=0.5)
     recorder = Recorder(tmp_path / "out")
     counts = run_programs(settings, recorder)
-    hard = sorted(p.name for p in (tmp_path / "out").glob("hard/*.pl"))
-    if problog_hangs:
+    kept = sorted(p.name for p in (tmp_path / "out").glob("hard/*.pl"))
+    if hard:
         assert counts["hangs ProbLog cannot answer either"] == 2 and recorder.count == 0
-        assert hard == ["000000.pl", "000001.pl"]
+        assert kept == ["000000.pl", "000001.pl"]
     else:
-        assert recorder.by_oracle["hang"] >= 2 and not hard
+        assert recorder.by_oracle["hang"] >= 2 and not kept
 
 
 def test_the_oracles_fail_on_planted_faults():

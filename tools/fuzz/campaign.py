@@ -22,7 +22,7 @@ from tools.fuzz.generate import GenConfig, constructs, generate
 from tools.fuzz.model import ProgramModel
 from tools.fuzz.mutate import mutate, pathological
 from tools.fuzz.oracles import Failure
-from tools.fuzz.problog import problog_hangs_too, run_problog
+from tools.fuzz.problog import problog_cannot_answer, run_problog
 from tools.fuzz.record import Recorder
 from tools.fuzz.render import render
 from tools.fuzz.runner import Worker, run_cli_process
@@ -243,7 +243,8 @@ def run_programs(settings: Settings, recorder: Recorder,
                 counts["problog timeouts"] += run.error == "timeout"
                 failures += oracles.problog(run, replies["api-bdd"])
             if settings.problog and any(f.oracle == "hang" for f in failures) and \
-                    problog_hangs_too(settings.problog, source.text, settings.hang_check_timeout):
+                    problog_cannot_answer(settings.problog, source.text,
+                                          settings.hang_check_timeout):
                 counts["hangs ProbLog cannot answer either"] += 1
                 recorder.add_hard(index, source.text)
                 failures = [f for f in failures if f.oracle != "hang"]

@@ -12,9 +12,11 @@ counted, never failed: ProbLog is the one under no contract here.
 
 ProbLog also tells a doorlog hang apart from a program no engine can answer
 (``between(0, 10^400, X)`` with ``X`` tested later is 10^400 proofs to try):
-a program doorlog hangs on and ProbLog does not answer within
-``hang_check_timeout`` either (:func:`problog_hangs_too`) is counted as
-such and kept in ``OUT/hard/``, not failed.
+a program doorlog hangs on and ProbLog does not answer either
+(:func:`problog_cannot_answer`: no answer within ``hang_check_timeout``, or
+ProbLog's own crash) is counted as such and kept in ``OUT/hard/``, not
+failed.  A clean ProbLog error about the program is an answer: doorlog
+should have given its own, not hung.
 """
 
 from __future__ import annotations
@@ -26,6 +28,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 DEFAULT = Path("/tmp/pbvenv/bin/problog")
+CRASH = ("An unexpected error has occurred.", "Traceback (most recent call last)")
+"""What ProbLog prints for an exception of its own (a recursion limit, say),
+rather than an error about the program."""
 RESULT = re.compile(r"^problog_result\((.*), ([^,()]+)\)\.$")
 
 
@@ -35,6 +40,9 @@ class ProblogRun:
 
     answers: dict[str, float] | None
     error: str = ""
+    crashed: bool = False
+    """ProbLog failed on an exception of its own (a traceback, a recursion limit),
+    not with an error about the program."""
 
     @property
     def inconsistent(self) -> bool:
@@ -57,7 +65,7 @@ def run_problog(command: str, text: str, timeout: float) -> ProblogRun:
     output = (done.stdout + done.stderr).strip()
     if done.returncode != 0:
         return ProblogRun(None, output.splitlines()[-1] if output else
-                          f"exit {done.returncode}")
+                          f"exit {done.returncode}", any(sign in output for sign in CRASH))
     answers = {}
     for line in done.stdout.splitlines():
         found = RESULT.match(line.strip())
@@ -66,6 +74,8 @@ def run_problog(command: str, text: str, timeout: float) -> ProblogRun:
     return ProblogRun(answers)
 
 
-def problog_hangs_too(command: str, text: str, timeout: float) -> bool:
-    """Whether ProbLog, too, gives no answer (nor error) within ``timeout`` seconds."""
-    return run_problog(command, text, timeout).error == "timeout"
+def problog_cannot_answer(command: str, text: str, timeout: float) -> bool:
+    """Whether ProbLog, too, gives neither answers nor an error about the program
+    within ``timeout`` seconds (it times out, or crashes)."""
+    run = run_problog(command, text, timeout)
+    return run.error == "timeout" or run.crashed

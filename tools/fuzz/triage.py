@@ -6,7 +6,8 @@ The campaign does this as it goes when ProbLog is installed (see
 :mod:`tools.fuzz.problog`); this re-checks the hang failures already written
 to ``OUT/failures/`` (a run made before the check existed, or without
 ProbLog).  Prints one line per hang and exits 1 if ProbLog answered any of
-them in time: those are doorlog's to fix.
+them in time (answers, or a clean error about the program): those are
+doorlog's to fix.
 """
 
 from __future__ import annotations
@@ -42,6 +43,8 @@ def main(argv: list[str] | None = None) -> int:
                               args.timeout)
             if run.error == "timeout":
                 verdict = f"ProbLog gives no answer in {args.timeout:g} s either"
+            elif run.crashed:
+                verdict = f"ProbLog crashes ({run.error[:80]})"
             else:
                 answered += 1
                 verdict = (f"ProbLog answers in {time.monotonic() - start:.1f} s"
