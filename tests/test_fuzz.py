@@ -353,6 +353,8 @@ FIXED_ERRORS = [
                  id="B14-long-file-name"),
     pytest.param(":- consult('a\x00b').\n", "InvalidFileError", id="B14-nul-file-name"),
     pytest.param(":- use_module('a\x00b').\n", "InvalidFileError", id="B14-nul-module-name"),
+    pytest.param("0.5::a.\nevidence(4, Y5).\nquery(a).\n", "DoorlogError",
+                 id="B22-number-evidence-atom"),
 ]
 
 

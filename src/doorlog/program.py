@@ -298,9 +298,10 @@ class Program:
         return queries
 
     def _clause_location(self, name: str, *args: Term_):
-        """Where the first clause for ``name(args)`` is written (for messages)."""
+        """Where the first clause for ``name(args)`` is written (for messages), by
+        its first argument."""
         for clause in self.db.matching(Term(name, args)):
-            if clause.head.args == args or type(clause.head.args[0]) is Var:
+            if clause.head.args[0] == args[0] or type(clause.head.args[0]) is Var:
                 return clause.location
         return None
 
@@ -314,7 +315,9 @@ class Program:
                 atom, value = answer.args
                 if str(value) not in EVIDENCE_VALUES:
                     raise DoorlogError(f"Evidence value must be true or false, not {value}",
-                                       getattr(value, "location", None) or atom.location)
+                                       getattr(value, "location", None)
+                                       or getattr(atom, "location", None)  # a number has none
+                                       or self._clause_location("evidence", atom, Var("_")))
                 found.append((atom, EVIDENCE_VALUES[str(value)]))
         return found
 
