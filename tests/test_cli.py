@@ -85,6 +85,8 @@ ERRORS = {
     "probability over 1": ("1.5::a.\nquery(a).\n", None),
     "inconsistent evidence": ("0.5::a.\nevidence(a, true).\nevidence(a, false).\nquery(a).\n",
                               "InconsistentEvidenceError"),
+    "inconsistent evidence, no query": ("0.5::a.\nevidence(a, true).\nevidence(a, false).\n",
+                                        "InconsistentEvidenceError"),
     "missing file": (None, None),
     "not UTF-8": (b"\xff\xfe0.5::a.", None),
 }

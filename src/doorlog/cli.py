@@ -55,12 +55,12 @@ def _query(args: argparse.Namespace) -> int:
 
 def _results(files: list[str], args: argparse.Namespace, limits: GroundingLimits) -> str:
     program = load_programs(files, args.arguments)
-    if ("query", 1) not in program.db:
+    portfolio = DEFAULT_PORTFOLIO._replace(budget=args.node_budget or None)
+    answers = program.query(knowledge=args.knowledge, limits=limits, portfolio=portfolio)
+    if ("query", 1) not in program.db:  # after the evidence is checked: an error is one line
         print(f"Warning: {', '.join(files)} has no query/1: nothing to compute",
               file=sys.stderr)
-    portfolio = DEFAULT_PORTFOLIO._replace(budget=args.node_budget or None)
-    return _formatted(program.query(knowledge=args.knowledge, limits=limits,
-                                    portfolio=portfolio), args.format)
+    return _formatted(answers, args.format)
 
 
 def _program(args: argparse.Namespace) -> Program:
