@@ -172,7 +172,7 @@ class DoorModel(Estimator):
             weights, change = posterior_weights(
                 theory.counts.batch.with_parameters(parameter_values(smoothed)), examples,
                 noisy.likelihood, noisy.row_of, noisy.door_of, weights)
-            counts = np.bincount(noisy.row_of, weights, minlength=len(rows.codes))
+            counts = np.bincount(noisy.row_of, weights, minlength=len(rows.index))
             if change < NOISE_EM_TOLERANCE:
                 break
         header = (f"% Learnt by doorlog from {training.doors} doors ({result.iterations} EM "
@@ -184,7 +184,7 @@ class DoorModel(Estimator):
         self.n_iter_ = result.iterations
         self.summary_ = FitSummary(training.doors, result.iterations, result.log_likelihood,
                                    training.repaired(dropped), result.unsupported,
-                                   len(rows.codes))
+                                   len(rows.index))
         return self
 
     def _learn(self, theory: CompiledTheory, examples: list[dict[str, bool]],

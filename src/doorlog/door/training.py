@@ -46,10 +46,14 @@ class DistinctRows:
     ([2.0, 1.0], ['row 1', 'row 2'])
     """
 
-    codes: list[tuple[int, ...]] = field(default_factory=list)
+    index: dict[tuple[int, ...], int] = field(default_factory=dict)
+    """Each row's position; its keys, in order, are the rows (:attr:`codes`)."""
     counts: list[float] = field(default_factory=list)
     first: list[str] = field(default_factory=list)
-    index: dict[tuple[int, ...], int] = field(default_factory=dict)
+
+    @property
+    def codes(self) -> list[tuple[int, ...]]:
+        return list(self.index)
 
     def add(self, codes: np.ndarray, where: Callable[[int], str],
             weights: np.ndarray | None = None) -> np.ndarray:
@@ -61,8 +65,7 @@ class DistinctRows:
             key = tuple(codes[i].tolist())
             index = self.index.get(key)
             if index is None:
-                index = self.index[key] = len(self.codes)
-                self.codes.append(key)
+                index = self.index[key] = len(self.index)
                 self.counts.append(0.0)
                 self.first.append(where(int(i)))
             self.counts[index] += float(local[k])
