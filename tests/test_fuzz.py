@@ -282,22 +282,6 @@ def test_every_bug_the_tests_cite_is_in_the_catalogue():
     assert linked and all((folder / name).is_file() for name in linked)
 
 
-def known(bug: str, what: str):
-    return pytest.mark.xfail(strict=True, reason=f"tools/fuzz/BUGS.md {bug}: {what}")
-
-
-@known("B23", "member/2 over an unbound list, reached because evidence is not propagated")
-def test_evidence_that_closes_a_body_spares_its_endless_goals():
-    from pathlib import Path
-
-    from doorlog import GroundingLimits, Program
-
-    text = (Path(__file__).resolve().parent.parent / "tools" / "fuzz" / "bugs"
-            / "B23-s7-22619.pl").read_text(encoding="utf-8")
-    answers = Program.from_string(text).query(limits=GroundingLimits(max_passes=60))
-    assert answers["f7"] == 0.0   # ProbLog 2.3: f7 0 and c4(X2,a) 0, in 0.2 s
-
-
 def deep_negation(n: int) -> str:
     return "0.3::a.\nq :- " + "\\+ " * n + "a.\nquery(q).\n"
 

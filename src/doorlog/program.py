@@ -108,7 +108,8 @@ class Program:
         ``portfolio`` says which variable orders to compile with (see
         :mod:`doorlog.compilation.portfolio`).
         """
-        program, literals, observations = self._grounded(queries, evidence, knowledge, limits)
+        program, literals, observations = self._grounded(queries, evidence, knowledge, limits,
+                                                         propagate=True)
         return conditional_probabilities(program, literals, observations, knowledge, portfolio)
 
     def mpe(
@@ -234,18 +235,26 @@ class Program:
         return Ground.of(*self._grounded(queries, evidence, "bdd", limits))
 
     def _grounded(self, queries: object, evidence: object, knowledge: str,
-                  limits: GroundingLimits | None
+                  limits: GroundingLimits | None, propagate: bool = False
                   ) -> tuple[GroundProgram, dict[str, int | None], list[Observation]]:
         """The ground program of the queries and evidence, the queries' literals by
-        name (None: no proof) and the observations."""
+        name (None: no proof) and the observations.
+
+        With ``propagate`` the queries are grounded under what the evidence
+        forces, as ProbLog's marginal task does by default: a body fails at a
+        goal the evidence falsifies, so goals after it (which may never end)
+        are not grounded.  The other tasks ground as ProbLog's do, without it.
+        """
         grounder, observations = self._observed(evidence, knowledge, limits)
+        evidence_lits = [o.literal if o.value else -o.literal for o in observations if o.literal]
+        if propagate and evidence_lits:
+            grounder.assume(*grounder.program.forced(evidence_lits))
         terms = self._program_queries(grounder) if queries is None else [
             as_atom(q) for q in _listed(queries)]
         answers = [_query_answers(grounder, term) for term in terms]
         grounder.program.check_groups()
-        evidence_lits = [o.literal if o.value else -o.literal for o in observations if o.literal]
         open_queries = any(not is_ground(term) for term in terms)
-        dropped = grounder.program.forced_false(evidence_lits) if (
+        dropped = grounder.program.forced(evidence_lits)[0] if (
             evidence_lits and open_queries) else set()
         literals: dict[str, int | None] = {}
         for term, found in zip(terms, answers, strict=True):

@@ -100,6 +100,10 @@ class Grounder(GoalSolver):
         self._dfs_counter = 0
         self._runs = 0
         """Trampoline runs under way: try_call/N solves its goal in a run of its own."""
+        self._known: tuple[set[int], set[int]] = (set(), set())
+        """Nodes false and nodes true in every world that matters (``assume``)."""
+        self._settled = 0
+        """Nodes up to this id were defined when values were assumed; see ``assume``."""
 
     # --- public ----------------------------------------------------------------
 
@@ -117,6 +121,29 @@ class Grounder(GoalSolver):
         if table.status is not Status.COMPLETE:
             self._run(table)
         return self._answer_list(table)
+
+    def assume(self, false_nodes: set[int], true_nodes: set[int]) -> None:
+        """Ground from now on as if these nodes had these values (ProbLog's evidence
+        propagation): a call's answers that are false are no answers, and true ones
+        are certain, so a body fails at its first false goal.
+
+        Sound only where every world that is asked about gives the nodes these
+        values (worlds of fixed evidence that implies them), and while the
+        clauses cannot change (library(assert) could give a false node new
+        bodies): so it is skipped for a program that asserts.  The answers of
+        the goal that ``solve`` is given stay as found: what a query lists is
+        the caller's to decide.
+
+        An answer simplified this way equals the true one only in those worlds,
+        so the nodes defined before (among them the evidence's own) get no more
+        bodies: their definitions are complete, as every table is between runs.
+        """
+        if ("assertz", 1) in self.db.externs:
+            return
+        self._known = (false_nodes, true_nodes)
+        self._settled = self.program.size
+        for table in self._tables.values():
+            table.known = None
 
     # --- the trampoline ------------------------------------------------------------
 
@@ -220,7 +247,7 @@ class Grounder(GoalSolver):
             _reset(table)  # clauses were asserted or retracted since: evaluate it again
             status = table.status
         if status is Status.COMPLETE:
-            return self._answer_list(table)
+            return self._read(table)
         if status is Status.ACTIVE or status is Status.EVALUATED:
             if table.run != self._runs:
                 raise IndirectCallCycleError(
@@ -230,7 +257,7 @@ class Grounder(GoalSolver):
                 raise self._cycle_error(mode, table, goal, site, stack)
             caller.low = min(caller.low, table.index)
             self._incomplete_reads += 1
-            return self._answer_list(table)
+            return self._read(table)
         self._push(table, mode, site, stack, tarjan)
         return _PUSHED
 
@@ -244,7 +271,7 @@ class Grounder(GoalSolver):
                 raise self._cycle_error(frame.mode, table, table.goal, frame.site, stack)
             caller = stack[-1].table
             caller.low = min(caller.low, table.low)
-            return self._answer_list(table)
+            return self._read(table)
         changed = self._answer_count != frame.answers_at_start
         recursive = self._incomplete_reads != frame.reads_at_start
         if changed and recursive:
@@ -257,7 +284,7 @@ class Grounder(GoalSolver):
             if member is table:
                 break
         stack.pop()
-        return self._answer_list(table)
+        return self._read(table)
 
     def _rerun(self, frame: Frame, tarjan: list[Table]) -> None:
         table = frame.table
@@ -311,6 +338,27 @@ class Grounder(GoalSolver):
             table.final = answers
         return answers
 
+    def _read(self, table: Table) -> Answers:
+        """A table's answers as a caller reads them, under the assumed values."""
+        false_nodes, true_nodes = self._known
+        if not (false_nodes or true_nodes):
+            return self._answer_list(table)
+        if table.known is not None:
+            return table.known
+        answers = []
+        for term, lit in self._answer_list(table):
+            if lit:
+                falsifying, verifying = (false_nodes, true_nodes) if lit > 0 else (
+                    true_nodes, false_nodes)
+                if abs(lit) in falsifying:
+                    continue
+                if abs(lit) in verifying:
+                    lit = CERTAIN
+            answers.append((term, lit))
+        if table.final is not None:
+            table.known = answers
+        return answers
+
     # --- evaluating one table --------------------------------------------------------
 
     def _evaluate(self, table: Table):
@@ -350,7 +398,8 @@ class Grounder(GoalSolver):
         if table.scope is not None:
             key = ("$answer", table.scope, key)
         node = self.program.atom_node(key)
-        self.program.add_body(node, lits)
+        if node > self._settled:
+            self.program.add_body(node, lits)
         if key not in table.answers:
             table.answers[key] = (answer, node)
             self._answer_count += 1
@@ -453,6 +502,7 @@ def _reset(table: Table) -> None:
     table.status = Status.NEW
     table.answers.clear()
     table.final = None
+    table.known = None
     if table.proofs is not None:
         table.proofs.clear()
 

@@ -100,6 +100,11 @@ class GroundProgram:
         copy._next_id = self._next_id
         return copy
 
+    @property
+    def size(self) -> int:
+        """How many nodes there are: their ids run from 1 to ``size``."""
+        return self._next_id - 1
+
     def _new_id(self) -> int:
         node = self._next_id
         self._next_id += 1
@@ -172,59 +177,81 @@ class GroundProgram:
             return [] if group is None else self.groups[group].members
         return [abs(lit) for body in self.bodies[node] for lit in body]
 
-    def forced_false(self, literals: list[int]) -> set[int]:
-        """Atoms that the evidence literals make false in every world.
+    def forced(self, literals: list[int]) -> tuple[set[int], set[int]]:
+        """The nodes that the evidence literals make false, and those they make
+        true, in every world where the literals hold (ProbLog's evidence propagation).
 
-        ProbLog grounds with the evidence applied, so such atoms are no answers
-        of open queries.  Falsity spreads down (a false atom's single-literal
-        bodies are false, a true atom's only body is true) and up: an atom is
-        false when no proof survives, even through cycles (the atoms outside
-        the least model in which every unforced choice is true).
+        Values spread down (a false atom's single-literal bodies are false, a
+        true atom's only body is true) and falsity up: an atom is false when no
+        proof survives, even through cycles (the atoms outside the least model
+        in which every unforced choice is true).  Linear in the program's size:
+        each node spreads its value once, and each body waits for its atoms.
+        One round of each suffices: an unsupported atom's bodies are all dead,
+        so it has nothing to spread down.
         """
-        false_nodes = {-lit for lit in literals if lit < 0}
-        true_nodes = {lit for lit in literals if lit > 0}
-        while True:
-            forced = self._force_down(false_nodes, true_nodes)
-            possible = self._possible(false_nodes, true_nodes)
-            unsupported = {a for a in self.bodies if a not in possible} - false_nodes
-            if not forced and not unsupported:
-                return false_nodes
-            false_nodes |= unsupported
-
-    def _force_down(self, false_nodes: set[int], true_nodes: set[int]) -> bool:
-        changed = False
-        for atom in list(false_nodes):
-            for body in self.bodies.get(atom, ()):
-                if len(body) == 1:
-                    changed |= _force(body[0], False, false_nodes, true_nodes)
-        for atom in list(true_nodes):
-            bodies = self.bodies.get(atom, {})
-            if len(bodies) == 1:
-                for lit in next(iter(bodies)):
-                    changed |= _force(lit, True, false_nodes, true_nodes)
-        return changed
+        false_nodes: set[int] = set()
+        true_nodes: set[int] = set()
+        pending = [abs(lit) for lit in literals if _force(lit, True, false_nodes, true_nodes)]
+        while pending:
+            node = pending.pop()
+            bodies = self.bodies.get(node)
+            if not bodies:
+                continue
+            if node in false_nodes:
+                pending += [abs(body[0]) for body in bodies if len(body) == 1
+                            and _force(body[0], False, false_nodes, true_nodes)]
+            if node in true_nodes and len(bodies) == 1:
+                pending += [abs(lit) for lit in next(iter(bodies))
+                            if _force(lit, True, false_nodes, true_nodes)]
+        possible = self._possible(false_nodes, true_nodes)
+        false_nodes.update(atom for atom in self.bodies if atom not in possible)
+        return false_nodes, true_nodes
 
     def _possible(self, false_nodes: set[int], true_nodes: set[int]) -> set[int]:
-        """Atoms with a proof when every choice not forced false is true."""
+        """Atoms with a proof when every choice not forced false is true.
+
+        A body waits for its atoms (the count of those not yet possible); an atom
+        is possible once one of its bodies waits for none.
+        """
         possible: set[int] = set()
-
-        def holds(lit: int) -> bool:
-            node = abs(lit)
-            if lit < 0:
-                return node not in true_nodes
-            if node in false_nodes:
-                return False
-            return node in self.choices or node in possible
-
-        changed = True
-        while changed:
-            changed = False
-            for atom, bodies in self.bodies.items():
-                if atom not in possible and atom not in false_nodes and any(
-                        all(holds(lit) for lit in body) for body in bodies):
-                    possible.add(atom)
-                    changed = True
+        ready: list[int] = []
+        missing: dict[tuple[int, int], int] = {}
+        waiting: dict[int, list[tuple[int, int]]] = {}
+        for atom, bodies in self.bodies.items():
+            if atom in false_nodes:
+                continue
+            for index, body in enumerate(bodies):
+                needs = self._needs(body, false_nodes, true_nodes)
+                if needs is None:
+                    continue
+                if not needs:
+                    ready.append(atom)
+                    break
+                missing[atom, index] = len(needs)
+                for node in needs:
+                    waiting.setdefault(node, []).append((atom, index))
+        while ready:
+            atom = ready.pop()
+            if atom in possible:
+                continue
+            possible.add(atom)
+            for key in waiting.get(atom, ()):
+                missing[key] -= 1
+                if not missing[key]:
+                    ready.append(key[0])
         return possible
+
+    def _needs(self, body: tuple[int, ...], false_nodes: set[int],
+               true_nodes: set[int]) -> set[int] | None:
+        """The atoms a body needs, or None if a forced value kills it."""
+        needs = set()
+        for lit in body:
+            node = abs(lit)
+            if node in (true_nodes if lit < 0 else false_nodes):
+                return None
+            if lit > 0 and node not in self.choices:
+                needs.add(node)
+        return needs
 
     def to_networkx(self, nodes: list[int] | None = None,
                     names: dict[int, str] | None = None) -> Any:

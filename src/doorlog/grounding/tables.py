@@ -52,6 +52,8 @@ class Table:
     low: int = -1
     final: list[tuple[Term_, int]] | None = None
     """The answer list once the table is complete (it no longer changes)."""
+    known: list[tuple[Term_, int]] | None = None
+    """``final`` as callers read it under the grounder's assumed values (``Grounder.assume``)."""
     proofs: list[tuple[Term_, int]] | None = None
     """For a findall/3 goal: one (answer, literal) per proof, in SLD order, so an
     answer with two proofs is there twice (as Prolog's findall/3 collects it)."""
