@@ -17,7 +17,8 @@ with ProbLog's (and with the other tree's where ProbLog gave none).
 The families (``--family``): the issue's probabilistic ``chain``,
 ``member`` over a list fact, deterministic ``sumlist``, tools/fuzz/BUGS.md B1's
 ``findall`` rule (size: the number of ``d`` facts), B15's ``rulechain``, B20's
-two reproducers (``b20``, size: the reproducer's number), and
+two reproducers (``b20``, size: the reproducer's number), B23's reproducer
+(``b23``), the chain with its top observed (``evidence_chain``), and
 the ``../shared/bench/gen.py`` families (``grid``, ``ladder``, ``smokers``,
 ``nb``) at a few sizes.
 """
@@ -82,6 +83,17 @@ def b20(number: int) -> str:
     return (ROOT / "tools" / "fuzz" / "bugs" / f"B20-s2-{number:05d}.pl").read_text()
 
 
+def b23(_: int) -> str:
+    """tools/fuzz/BUGS.md B23's reproducer (no size): evidence closes an endless body."""
+    return (ROOT / "tools" / "fuzz" / "bugs" / "B23-s7-22619.pl").read_text()
+
+
+def evidence_chain(k: int) -> str:
+    """The probabilistic chain with its top observed: the evidence forces every link."""
+    return (f"0.99::s(N) :- between(1, {k}, N).\np(0).\n"
+            f"p(N) :- N > 0, s(N), M is N-1, p(M).\nevidence(p({k})).\nquery(s(1)).\n")
+
+
 FAMILIES: dict[str, tuple[Callable[[int], str] | None, list[int]]] = {
     "chain": (chain, [300, 1000, 3000, 10000]),
     "member": (member, [80, 300, 1000, 10000]),
@@ -89,6 +101,8 @@ FAMILIES: dict[str, tuple[Callable[[int], str] | None, list[int]]] = {
     "findall": (findall, [3, 4, 6, 8]),
     "rulechain": (rulechain, [1000, 3000, 9000]),
     "b20": (b20, [11, 16]),
+    "b23": (b23, [1]),
+    "evidence_chain": (evidence_chain, [1000, 10000]),
     "grid": (None, [4, 5]),
     "ladder": (None, [14, 40]),
     "smokers": (None, [22, 30]),
