@@ -37,6 +37,20 @@ def test_a_body_fails_at_a_goal_the_evidence_falsifies():
     assert answers == {"p": 0.0, "q": 1.0}
 
 
+def test_a_call_whose_answers_are_its_own_meets_the_evidence_too():
+    # \= makes d/2 test instantiation, so the open call d(X, Y) answers with a
+    # node of its own for d(1, a); its derivation is the body the evidence
+    # falsified, so it is no answer (fuzz run S8, shard 1, #46283).
+    text = ENDLESS + """0.5::b. 0.4::c.
+        d(1, a) :- b, c, L = [x], L \\= [].
+        f(X, Y) :- d(X, Y).
+        g :- f(X, Y), member(Z, L), Z == 1.
+        evidence(\\+ d(1, a)).
+        query(g).
+        """
+    assert Program.from_string(text).query(limits=GroundingLimits(max_passes=20)) == {"g": 0.0}
+
+
 def test_the_other_tasks_ground_without_it_as_problogs_do():
     # With propagation p's body would stop at b, and c would not be in the MPE.
     text = "0.5::b. 0.4::c. p :- b, c. evidence(\\+ b). query(p)."

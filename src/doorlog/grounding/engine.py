@@ -51,6 +51,7 @@ from doorlog.grounding.sld import Solver
 from doorlog.grounding.tables import (
     COMPLETE_MODES,
     PROOF_MODES,
+    Assumed,
     Frame,
     GroundingLimits,
     Mode,
@@ -100,8 +101,8 @@ class Grounder(GoalSolver):
         self._dfs_counter = 0
         self._runs = 0
         """Trampoline runs under way: try_call/N solves its goal in a run of its own."""
-        self._known: tuple[set[int], set[int]] = (set(), set())
-        """Nodes false and nodes true in every world that matters (``assume``)."""
+        self._assumed = Assumed()
+        """What the evidence forces in every world that matters (``assume``)."""
         self._settled = 0
         """Nodes up to this id were defined when values were assumed; see ``assume``."""
 
@@ -125,7 +126,8 @@ class Grounder(GoalSolver):
     def assume(self, false_nodes: set[int], true_nodes: set[int]) -> None:
         """Ground from now on as if these nodes had these values (ProbLog's evidence
         propagation): a call's answers that are false are no answers, and true ones
-        are certain, so a body fails at its first false goal.
+        are certain, so a body fails at its first false goal.  A derivation through
+        a false node, or equal to a body of a false atom, adds no body.
 
         Sound only where every world that is asked about gives the nodes these
         values (worlds of fixed evidence that implies them), and while the
@@ -140,7 +142,9 @@ class Grounder(GoalSolver):
         """
         if ("assertz", 1) in self.db.externs:
             return
-        self._known = (false_nodes, true_nodes)
+        bodies = self.program.bodies
+        self._assumed = Assumed(frozenset(false_nodes), frozenset(true_nodes), frozenset(
+            frozenset(body) for atom in false_nodes for body in bodies.get(atom, ()) if body))
         self._settled = self.program.size
         for table in self._tables.values():
             table.known = None
@@ -340,19 +344,20 @@ class Grounder(GoalSolver):
 
     def _read(self, table: Table) -> Answers:
         """A table's answers as a caller reads them, under the assumed values."""
-        false_nodes, true_nodes = self._known
-        if not (false_nodes or true_nodes):
+        if not self._assumed:
             return self._answer_list(table)
         if table.known is not None:
             return table.known
+        false_nodes, true_nodes = self._assumed.false_nodes, self._assumed.true_nodes
+        bodies = self.program.bodies
         answers = []
         for term, lit in self._answer_list(table):
             if lit:
-                falsifying, verifying = (false_nodes, true_nodes) if lit > 0 else (
-                    true_nodes, false_nodes)
-                if abs(lit) in falsifying:
-                    continue
-                if abs(lit) in verifying:
+                node = abs(lit)
+                false = node in false_nodes or not bodies.get(node, True)  # or no body
+                if false or node in true_nodes:
+                    if false == (lit > 0):
+                        continue
                     lit = CERTAIN
             answers.append((term, lit))
         if table.final is not None:
@@ -391,16 +396,24 @@ class Grounder(GoalSolver):
             lits = tuple(dict.fromkeys(lits))
             if any(-lit in lits for lit in lits):
                 return  # x and not x: this derivation holds in no world
+        refuted = bool(self._assumed) and self._assumed.refutes(lits)
         if table.proofs is not None:
-            self._add_proof(table, answer, lits)
+            if not refuted:
+                self._add_proof(table, answer, lits)
             return
         key = answer if is_ground(answer) else variant_key(answer)
         if table.scope is not None:
             key = ("$answer", table.scope, key)
         node = self.program.atom_node(key)
-        if node > self._settled:
+        revived = False
+        if not refuted and node > self._settled:
+            # An answer of refuted derivations only is listed (a query shows it, at
+            # 0) but read as none, having no body; its first real body is news.
+            revived = key in table.answers and not self.program.bodies[node]
             self.program.add_body(node, lits)
-        if key not in table.answers:
+        if revived:
+            self._answer_count += 1
+        elif key not in table.answers:
             table.answers[key] = (answer, node)
             self._answer_count += 1
             if self._answer_count > self.limits.max_answers:

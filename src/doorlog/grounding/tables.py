@@ -42,6 +42,26 @@ class Status(enum.Enum):
     COMPLETE = "complete"
 
 
+@dataclass(frozen=True)
+class Assumed:
+    """What the evidence forces, as grounding applies it (``Grounder.assume``)."""
+
+    false_nodes: frozenset[int] = frozenset()
+    true_nodes: frozenset[int] = frozenset()
+    false_bodies: frozenset[frozenset[int]] = frozenset()
+    """The bodies of the false atoms: a derivation of exactly one of them is false
+    whatever it derives, even an answer with a node of its own (a scoped call's)."""
+
+    def __bool__(self) -> bool:
+        return bool(self.false_nodes or self.true_nodes)
+
+    def refutes(self, lits: tuple[int, ...]) -> bool:
+        """Whether a derivation (a conjunction of literals) is false in every world."""
+        false_nodes, true_nodes = self.false_nodes, self.true_nodes
+        return any(lit in false_nodes if lit > 0 else -lit in true_nodes for lit in lits) or (
+            frozenset(lits) in self.false_bodies)
+
+
 @dataclass(eq=False)
 class Table:
     goal: Term
