@@ -103,8 +103,6 @@ class Grounder(GoalSolver):
         """Trampoline runs under way: try_call/N solves its goal in a run of its own."""
         self._assumed = Assumed()
         """What the evidence forces in every world that matters (``assume``)."""
-        self._settled = 0
-        """Nodes up to this id were defined when values were assumed; see ``assume``."""
 
     # --- public ----------------------------------------------------------------
 
@@ -144,8 +142,8 @@ class Grounder(GoalSolver):
             return
         bodies = self.program.bodies
         self._assumed = Assumed(frozenset(false_nodes), frozenset(true_nodes), frozenset(
-            frozenset(body) for atom in false_nodes for body in bodies.get(atom, ()) if body))
-        self._settled = self.program.size
+            frozenset(body) for atom in false_nodes for body in bodies.get(atom, ()) if body),
+            self.program.size)
         for table in self._tables.values():
             table.known = None
 
@@ -348,16 +346,14 @@ class Grounder(GoalSolver):
             return self._answer_list(table)
         if table.known is not None:
             return table.known
-        false_nodes, true_nodes = self._assumed.false_nodes, self._assumed.true_nodes
-        bodies = self.program.bodies
+        bodies, value = self.program.bodies, self._assumed.value
         answers = []
         for term, lit in self._answer_list(table):
             if lit:
-                node = abs(lit)
-                false = node in false_nodes or not bodies.get(node, True)  # or no body
-                if false or node in true_nodes:
-                    if false == (lit > 0):
-                        continue
+                known = (lit < 0) if not bodies.get(abs(lit), True) else value(lit)  # no body
+                if known is False:
+                    continue
+                if known:
                     lit = CERTAIN
             answers.append((term, lit))
         if table.final is not None:
@@ -406,7 +402,7 @@ class Grounder(GoalSolver):
             key = ("$answer", table.scope, key)
         node = self.program.atom_node(key)
         revived = False
-        if not refuted and node > self._settled:
+        if not refuted and node > self._assumed.settled:
             # An answer of refuted derivations only is listed (a query shows it, at
             # 0) but read as none, having no body; its first real body is news.
             revived = key in table.answers and not self.program.bodies[node]

@@ -51,14 +51,25 @@ class Assumed:
     false_bodies: frozenset[frozenset[int]] = frozenset()
     """The bodies of the false atoms: a derivation of exactly one of them is false
     whatever it derives, even an answer with a node of its own (a scoped call's)."""
+    settled: int = 0
+    """Nodes up to this id were defined when the values were assumed: they get no
+    more bodies (see ``Grounder.assume``)."""
 
     def __bool__(self) -> bool:
         return bool(self.false_nodes or self.true_nodes)
 
+    def value(self, lit: int) -> bool | None:
+        """A literal's forced value, None if the evidence leaves it open."""
+        node = abs(lit)
+        if node in self.false_nodes:
+            return lit < 0
+        if node in self.true_nodes:
+            return lit > 0
+        return None
+
     def refutes(self, lits: tuple[int, ...]) -> bool:
         """Whether a derivation (a conjunction of literals) is false in every world."""
-        false_nodes, true_nodes = self.false_nodes, self.true_nodes
-        return any(lit in false_nodes if lit > 0 else -lit in true_nodes for lit in lits) or (
+        return any(self.value(lit) is False for lit in lits) or (
             frozenset(lits) in self.false_bodies)
 
 
