@@ -198,10 +198,35 @@ def test_past_the_quick_tries_the_chosen_compiler_goes_on_where_it_was(monkeypat
     monkeypatch.setattr(DDNNFCircuit, "quick_budget", 1)
     circuit = Portfolio().compile(program, nodes, {"q": (lit,)}, "bdd")
     assert isinstance(circuit, BDDCircuit)
-    assert circuit.bdd.node_limit == Portfolio().budget   # paused at 5, then let go on
+    assert circuit.bdd.node_limit in {5 << 2 * k for k in range(1, 8)}   # paused at 5, 20, ...
     assert circuit.wmc("q") == pytest.approx(1 - 0.5 * (1 - 0.6 * 0.6), abs=1e-12)
     alone = Portfolio(budget=None).compile(program, nodes, {"q": (lit,)}, "bdd")
     assert circuit.bdd.stats()["nodes"] == alone.bdd.stats()["nodes"]   # nothing rebuilt
+
+
+def test_the_other_compiler_restarts_under_doubling_limits_until_one_finishes(
+        monkeypatch) -> None:
+    """tools/fuzz/BUGS.md B25: the other compiler needs a few times its quick budget.
+    One quick try was not enough, and the chosen one then searched to the full budget
+    (here the d-DNNF: B18's formula takes it more than 8,000 units)."""
+    program, nodes, (lit,) = ground(B18, "d4(1)")
+    roots = {"q": (lit,)}
+    needed = Portfolio(budget=None).compile(program, nodes, roots, "bdd").bdd.stats()["nodes"]
+    monkeypatch.setattr(BDDCircuit, "quick_budget", needed // 5)
+    monkeypatch.setattr(DDNNFCircuit, "quick_budget", 100)
+    limits: list[int | None] = []
+    real = BDDCircuit.__init__
+
+    def recorded(self, formula, node_limit=None, on_limit=None):
+        limits.append(node_limit)
+        real(self, formula, node_limit, on_limit)
+
+    monkeypatch.setattr(BDDCircuit, "__init__", recorded)
+    circuit = Portfolio().compile(program, nodes, roots, "ddnnf")
+    assert isinstance(circuit, BDDCircuit)
+    assert limits == [needed // 5 << k for k in range(len(limits))] and len(limits) >= 3
+    alone = Portfolio(budget=None).compile(program, nodes, roots, "ddnnf")
+    assert circuit.wmc("q") == pytest.approx(alone.wmc("q"), abs=1e-12)
 
 
 def test_the_command_line_names_the_budget_it_ran_out_of(tmp_path, capsys) -> None:

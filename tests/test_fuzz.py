@@ -282,17 +282,12 @@ def test_every_bug_the_tests_cite_is_in_the_catalogue():
     assert linked and all((folder / name).is_file() for name in linked)
 
 
-def known(bug: str, what: str):
-    return pytest.mark.xfail(strict=True, reason=f"tools/fuzz/BUGS.md {bug}: {what}")
-
-
-@known("B25", "the d-DNNF portfolio gives the BDD its full turn only after 165 s")
 def test_a_formula_the_ddnnf_finds_hard_is_answered_within_the_budget():
     from pathlib import Path
 
     text = (Path(__file__).resolve().parent.parent / "tools" / "fuzz" / "bugs"
             / "B25-s8-43476.pl").read_text(encoding="utf-8")
-    with Worker() as worker:   # the BDD alone answers in about 5 s on an idle machine
+    with Worker() as worker:   # about 2 s on an idle machine
         checker = ProgramChecker(worker, Settings(budget=15.0))
         replies = checker.run(text, ("api-ddnnf",))
     assert checker.judge(replies, expect({"d5(3,3)": 0.0028446417271766216})) == []

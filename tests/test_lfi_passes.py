@@ -55,11 +55,11 @@ def both(program: str, examples, **options):
             for backend in ("plain", "numpy")]
 
 
-def assert_same(plain, array) -> None:
+def assert_same(plain, array, tolerance: float = 1e-12) -> None:
     assert plain.iterations == array.iterations
     assert plain.weights.keys() == array.weights.keys()
     for name, value in plain.weights.items():
-        assert value == pytest.approx(array.weights[name], abs=1e-12), name
+        assert value == pytest.approx(array.weights[name], abs=tolerance), name
     assert plain.log_likelihoods == pytest.approx(array.log_likelihoods, rel=1e-12)
     assert plain.skipped == array.skipped
     assert plain.unsupported == array.unsupported
@@ -106,7 +106,12 @@ def test_both_passes_agree_on_random_programs(task):
             learn(Program.from_string(text), examples, seed=seed, max_iter=12,
                   backend="numpy")
         return
-    assert_same(plain, array)
+    # A parameter whose body the learning makes nearly impossible (f0 -> 3e-5 in 12 steps
+    # under `h1 :- f0, f1`) is a ratio of two tiny expected counts, P(x | e) - p (1 - P(B | e))
+    # over P(B | e): the passes' rounding, 1e-16 in each, differs there by 1e-16 / P(B | e),
+    # seen up to 2e-9.  Such a parameter barely moves the likelihood, which must still agree
+    # to 1e-12.
+    assert_same(plain, array, tolerance=1e-6)
 
 
 def test_an_unknown_backend_is_refused():

@@ -21,26 +21,37 @@ plain attempt.
 
 The last attempt is bounded only by the portfolio's ``budget``
 (:data:`NODE_BUDGET` nodes).  A BDD that blows up under every order can be a
-small d-DNNF, and the other way round, so the compilers take turns:
+small d-DNNF, and the other way round, so the compilers take turns in rounds
+of growing limits:
 
 1. the chosen compiler builds up to its ``quick_budget`` (what it builds in
    about a second);
-2. there it is paused, and each other compiler gets its own quick budget; the
-   first that finishes is the answer;
+2. there it is paused, and each other compiler builds, from scratch, up to
+   its own quick budget; the first that finishes is the answer;
 3. otherwise the chosen compiler goes on where it was paused (nothing is
-   rebuilt) up to ``budget``; past it, the others get ``budget`` too;
-4. past all of them the compilation stops with
+   rebuilt) up to four times its limit, then the others get twice theirs,
+   and so on; limits stop growing at ``budget``;
+4. past ``budget`` for all of them the compilation stops with
    :class:`~doorlog.errors.CompileLimitError`, which names the budget and how
    to raise it.
 
-So a formula that one compiler finds easy costs at most a quick try of the
-other more than it would alone, and a blow-up ends in an answer or in a clean
-error, never in swapping.
+The chosen compiler (the user's, or the BDD, which compiles every benchmark
+family best) keeps the larger share: by the time it has built ``4**k`` quick
+budgets, a restarted other compiler has built about ``2 * 2**k`` of its own,
+so a big formula the chosen one handles pays little for the other's tries
+(measured: nothing on the 5x5 grid, where equal doubling cost a third more
+time), and a formula only the other handles is answered once its limit is
+reached, at a cost that grows with the square of what it needs, bounded by
+``budget``.  A blow-up ends in an answer or in a clean error, never in
+swapping.  (Before the rounds, the other compiler got one quick try:
+200,000 BDD nodes were too few for a formula the BDD compiles in a second,
+and the chosen d-DNNF then searched for minutes:
+``tools/fuzz/bugs/B25-s8-43476.pl``.)
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 from doorlog.compilation.translate import formula_for
@@ -68,13 +79,6 @@ NODE_BUDGET = 4_000_000
 """Nodes each compiler's last attempt may build: ten times the biggest circuit of
 the benchmark families, a few GB below the machine's memory."""
 
-
-class _Answered(Exception):
-    """Unwinds a paused compilation: another compiler's quick try finished first."""
-
-    def __init__(self, circuit: Circuit):
-        super().__init__()
-        self.circuit = circuit
 
 PLAIN: tuple[Attempt, ...] = (Attempt("deepest"),)
 """The attempts for a circuit evaluated once."""
@@ -138,31 +142,20 @@ class Portfolio(NamedTuple):
                 continue
         others = [name for name in compilers() if name != knowledge]
 
-        def other_circuit(name: str, quick: bool) -> Circuit:
+        def build(name: str, node_limit: int | None) -> Circuit:
             other = compiler(name)   # imported only now: d-DNNF's CNF needs numpy
-            budget = self._within(other.quick_budget) if quick else self.budget
-            return other(formula(self.attempts(other, bool(observed))[-1].order), budget)
+            return other(formula(self.attempts(other, bool(observed))[-1].order), node_limit)
 
-        def quick_tries(_reached: int) -> int | None:
-            for name in others:
-                try:
-                    found = other_circuit(name, quick=True)
-                except NodeLimitExceeded:
-                    continue
-                raise _Answered(found)
-            return self.budget
-
-        quick = self._within(circuit.quick_budget)
+        turns = _Turns(self, circuit, list(others), build)
         try:
-            return circuit(formula(last.order), quick,
-                           quick_tries if quick != self.budget else None)
+            return circuit(formula(last.order), turns.limit(circuit), turns.take)
         except _Answered as answered:
             return answered.circuit
         except NodeLimitExceeded:
             pass
-        for name in others:
+        for name in turns.waiting:
             try:
-                return other_circuit(name, quick=False)
+                return build(name, self.budget)
             except NodeLimitExceeded:
                 continue
         tried = [knowledge, *others]
@@ -170,6 +163,56 @@ class Portfolio(NamedTuple):
             f"Compiling {len(nodes):,} ground nodes built more than {self.budget:,} circuit "
             f"nodes with {' and with '.join(tried)}; raise the budget with "
             f"--node-budget N (Python: Portfolio(budget=N), None for no limit)")
+
+
+class _Answered(Exception):
+    """Unwinds a paused compilation: another compiler finished in its turn."""
+
+    def __init__(self, circuit: Circuit):
+        super().__init__()
+        self.circuit = circuit
+
+
+class _Turns:
+    """The rounds of the compilers' turns (see the module docstring).
+
+    In round ``k`` the chosen compiler may build ``quick_budget * 4**k``
+    nodes, each other ``quick_budget * 2**k`` (at most the portfolio's
+    ``budget``).  The chosen compiler keeps its work between rounds; the
+    others, run while it is paused, start afresh each round.  ``waiting``
+    holds the others not yet tried at the full budget.
+    """
+
+    def __init__(self, portfolio: Portfolio, chosen: type[Circuit], others: list[str],
+                 build: Callable[[str, int | None], Circuit]):
+        self.portfolio = portfolio
+        self.chosen = chosen
+        self.waiting = others
+        self.build = build
+        self.round = 0
+
+    def limit(self, circuit: type[Circuit]) -> int | None:
+        """The node limit of ``circuit`` in this round."""
+        growth = 2 * self.round if circuit is self.chosen else self.round
+        return self.portfolio._within(circuit.quick_budget << growth)
+
+    def take(self, reached: int) -> int | None:
+        """The chosen compiler's ``on_limit``: the others' turn, then its next limit.
+
+        Raises :class:`_Answered` with the first other circuit that fits its
+        limit; returns ``reached`` (stop) once the chosen compiler is at the budget.
+        """
+        for name in list(self.waiting):
+            limit = self.limit(compiler(name))
+            try:
+                raise _Answered(self.build(name, limit))
+            except NodeLimitExceeded:
+                if limit == self.portfolio.budget:
+                    self.waiting.remove(name)
+        if reached == self.portfolio.budget:
+            return reached
+        self.round += 1
+        return self.limit(self.chosen)
 
 
 DEFAULT_PORTFOLIO = Portfolio()
