@@ -18,9 +18,11 @@ The families (``--family``): the issue's probabilistic ``chain``,
 ``member`` over a list fact, deterministic ``sumlist``, tools/fuzz/BUGS.md B1's
 ``findall`` rule (size: the number of ``d`` facts), B15's ``rulechain``, B20's
 two reproducers (``b20``, size: the reproducer's number), B23's reproducer
-(``b23``), the chain with its top observed (``evidence_chain``), and
-the ``../shared/bench/gen.py`` families (``grid``, ``ladder``, ``smokers``,
-``nb``) at a few sizes.
+(``b23``), the chain with its top observed (``evidence_chain``), B25's
+reproducer (``b25``, a formula the BDD finds easy and the d-DNNF hard: run it
+with ``--knowledge ddnnf``), and the ``../shared/bench/gen.py`` families
+(``grid``, ``ladder``, ``smokers``, ``nb``) at a few sizes.  ``--knowledge``
+picks the compiler doorlog is asked for (``-k``); ProbLog runs its default.
 """
 
 from __future__ import annotations
@@ -88,6 +90,11 @@ def b23(_: int) -> str:
     return (ROOT / "tools" / "fuzz" / "bugs" / "B23-s7-22619.pl").read_text()
 
 
+def b25(_: int) -> str:
+    """tools/fuzz/BUGS.md B25's reproducer (no size): the BDD's formula, the d-DNNF's trap."""
+    return (ROOT / "tools" / "fuzz" / "bugs" / "B25-s8-43476.pl").read_text()
+
+
 def evidence_chain(k: int) -> str:
     """The probabilistic chain with its top observed: the evidence forces every link."""
     return (f"0.99::s(N) :- between(1, {k}, N).\np(0).\n"
@@ -103,6 +110,7 @@ FAMILIES: dict[str, tuple[Callable[[int], str] | None, list[int]]] = {
     "b20": (b20, [11, 16]),
     "b23": (b23, [1]),
     "evidence_chain": (evidence_chain, [1000, 10000]),
+    "b25": (b25, [1]),
     "grid": (None, [4, 5]),
     "ladder": (None, [14, 40]),
     "smokers": (None, [22, 30]),
@@ -149,7 +157,8 @@ def bench_family(family: str, sizes: list[int], args: argparse.Namespace,
             is_problog = tool == "problog"
             runs[tool] = run_tool(
                 [*cmd, str(path), "--format", "prolog" if is_problog else "json"]
-                if is_problog else [*cmd, "query", str(path), "--format", "json"],
+                if is_problog else [*cmd, "query", str(path), "--format", "json",
+                                     "-k", args.knowledge],
                 env, args.timeout, args.repeat, parse_problog if is_problog else parse_json)
             if runs[tool].status == "timeout":
                 dropped.add(tool)
@@ -185,6 +194,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--no-problog", action="store_true")
     parser.add_argument("--timeout", type=float, default=30.0, help="seconds per run")
     parser.add_argument("--repeat", type=int, default=3, help="runs per tool and size (median)")
+    parser.add_argument("--knowledge", choices=["bdd", "ddnnf"], default="bdd",
+                        help="the compiler doorlog is asked for (default: bdd)")
     return parser.parse_args(argv)
 
 

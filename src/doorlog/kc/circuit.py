@@ -62,7 +62,7 @@ class Circuit(ABC):
 
     quick_budget: ClassVar[int] = 5_000
     """How far (in its node limit's units) a compilation goes before another
-    compiler gets a quick try (see :mod:`doorlog.compilation.portfolio`):
+    compiler gets its first turn (see :mod:`doorlog.compilation.portfolio`):
     about half a second's work of the d-DNNF search, and above what the
     formulas it finds easy take."""
 
