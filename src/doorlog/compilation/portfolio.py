@@ -39,14 +39,12 @@ The chosen compiler (the user's, or the BDD, which compiles every benchmark
 family best) keeps the larger share: by the time it has built ``4**k`` quick
 budgets, a restarted other compiler has built about ``2 * 2**k`` of its own,
 so a big formula the chosen one handles pays little for the other's tries
-(measured: nothing on the 5x5 grid, where equal doubling cost a third more
-time), and a formula only the other handles is answered once its limit is
-reached, at a cost that grows with the square of what it needs, bounded by
-``budget``.  A blow-up ends in an answer or in a clean error, never in
-swapping.  (Before the rounds, the other compiler got one quick try:
-200,000 BDD nodes were too few for a formula the BDD compiles in a second,
-and the chosen d-DNNF then searched for minutes:
-``tools/fuzz/bugs/B25-s8-43476.pl``.)
+(equal doubling slowed the default BDD on the grid family: benchmarks/README.md,
+"Sixth session"), and a formula only the other handles is answered once its
+limit is reached, at a cost that grows with the square of what it needs,
+bounded by ``budget`` (one quick try of the other was not enough:
+tools/fuzz/BUGS.md B25).  A blow-up ends in an answer or in a clean error,
+never in swapping.
 """
 
 from __future__ import annotations
