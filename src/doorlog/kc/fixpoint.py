@@ -12,6 +12,12 @@ substitute back.  Every intermediate is an exact least solution of a
 subsystem, unlike the iterates of TP-compilation, which are bounded-depth
 approximations that are much bigger than the final functions.
 
+Invariant: no equation mentions its own atom's variable.  It is restricted
+away once at the start, and a solution substituted into a user is first
+restricted at the user's variable, which is cheaper than restricting the
+user's composed equation afterwards: on a social network that composition
+built a function four times the size of its restriction.
+
 Substitution is :meth:`BDD.compose`, one pass over ``f`` and ``g``, rather
 than ``ite(g, f|x=1, f|x=0)``, which first builds both cofactors of all of
 ``f``, or ``f|x=0 OR (g AND f|x=1)`` (equal, as ``f`` is monotone in ``x``),
@@ -36,8 +42,8 @@ def least_solution(bdd: BDD, equations: dict[int, int], deps: dict[int, set[int]
     dependencies it creates), the needed atoms last, so that only their
     functions need substituting back.
     """
-    eqs = dict(equations)
-    loops = {atom for atom, d in deps.items() if atom in d}
+    eqs = {atom: bdd.restrict(f, {level_of[atom]: False}) if atom in deps[atom] else f
+           for atom, f in equations.items()}
     deps = {atom: set(d) - {atom} for atom, d in deps.items()}
     users: dict[int, set[int]] = {atom: set() for atom in eqs}
     for atom, d in deps.items():
@@ -55,7 +61,7 @@ def least_solution(bdd: BDD, equations: dict[int, int], deps: dict[int, set[int]
         atom = entry[2]
         if atom not in order and entry == key(atom):  # else a stale entry
             touched = users[atom] | deps[atom]
-            _eliminate(bdd, atom, eqs, deps, users, level_of, loops)
+            _eliminate(bdd, atom, eqs, deps, users, level_of)
             order[atom] = None
             for other in touched:
                 heapq.heappush(heap, key(other))
@@ -63,22 +69,19 @@ def least_solution(bdd: BDD, equations: dict[int, int], deps: dict[int, set[int]
 
 
 def _eliminate(bdd: BDD, atom: int, eqs: dict[int, int], deps: dict[int, set[int]],
-               users: dict[int, set[int]], level_of: dict[int, int], loops: set[int]) -> None:
-    """Solve ``atom`` for itself and substitute the result into its users.
+               users: dict[int, set[int]], level_of: dict[int, int]) -> None:
+    """Substitute the solution of ``atom`` (its equation: see the invariant) into its users.
 
-    ``loops`` holds (at least) the atoms whose equation mentions their own
-    variable: only theirs need the restriction, a walk over the whole
-    function (an atom's own variable enters its equation with a solution
-    that depended on it).
+    Where the solution mentions a user's own variable, it is restricted
+    there first: ``f[x := g][u := false] == f[x := g[u := false]]`` when
+    ``f`` has no ``u``, so the user's equation never grows by the part of
+    its own variable that its restriction would then drop.
     """
-    level = level_of[atom]
-    solved = bdd.restrict(eqs[atom], {level: False}) if atom in loops else eqs[atom]
-    eqs[atom] = solved
+    solved = eqs[atom]
     own = deps[atom]
     for user in users[atom]:
-        eqs[user] = bdd.compose(eqs[user], level, solved)
-        if user in own:
-            loops.add(user)
+        g = bdd.restrict(solved, {level_of[user]: False}) if user in own else solved
+        eqs[user] = bdd.compose(eqs[user], level_of[atom], g)
         deps[user].discard(atom)
         deps[user] |= own - {user}
         for dep in own - {user}:
