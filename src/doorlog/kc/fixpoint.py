@@ -14,9 +14,10 @@ approximations that are much bigger than the final functions.
 
 Invariant: no equation mentions its own atom's variable.  It is restricted
 away once at the start, and a solution substituted into a user is first
-restricted at the user's variable, which is cheaper than restricting the
-user's composed equation afterwards: on a social network that composition
-built a function four times the size of its restriction.
+restricted at the user's variable: cheaper than restricting the user's
+composed equation afterwards, since that composition first builds the part
+of the user's own variable which the restriction then drops (the figures are
+in ``benchmarks/README.md``).
 
 Substitution is :meth:`BDD.compose`, one pass over ``f`` and ``g``, rather
 than ``ite(g, f|x=1, f|x=0)``, which first builds both cofactors of all of
