@@ -146,6 +146,11 @@ class ClauseDB:
         """Whether the program defines the predicate (clauses, ``dynamic`` or a Python extern)."""
         return key in self._by_key or key in self.externs
 
+    @property
+    def mutable(self) -> bool:
+        """Whether grounding can change the clauses: the program loaded library(assert)."""
+        return ("assertz", 1) in self.externs
+
     def add(self, head: Term, body: Term_, kind: Kind, probability: Term_ | None = None,
             group: int | None = None, head_position: int = 0,
             location: Location | None = None, source: Term_ = TRUE,

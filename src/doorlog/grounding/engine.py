@@ -138,7 +138,7 @@ class Grounder(GoalSolver):
         so the nodes defined before (among them the evidence's own) get no more
         bodies: their definitions are complete, as every table is between runs.
         """
-        if ("assertz", 1) in self.db.externs:
+        if self.db.mutable:
             return
         bodies = self.program.bodies
         self._assumed = Assumed(frozenset(false_nodes), frozenset(true_nodes), frozenset(
