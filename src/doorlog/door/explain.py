@@ -174,6 +174,8 @@ def explain(model: DoorModel, table: DoorTable, likelihood: np.ndarray | None,
     kinds = _theory_kinds(program)
     kind_batch = _kind_batch(program, kinds, model.knowledge)
     rules, rule_batch = _point_rules(program, model.program_text_, model.knowledge)
+    hidden = [*(atom_text("kind", k) for k in kinds), *ACTION_ATOMS, *POINT_ATOMS]
+    joint = BatchQuery(program, [], [*FEATURE_ATOMS, *hidden], model.knowledge)
     result = []
     for i in range(len(table)):
         door = _door_evidence(table, model, likelihood, answers, i)
@@ -202,7 +204,7 @@ def explain(model: DoorModel, table: DoorTable, likelihood: np.ndarray | None,
                     if p >= RULE_THRESHOLD and head in (atom_text("action_point", point), None)],
                    key=lambda r: -round(r.probability, 9)),  # ties: clause order
             tuple(answers.unobserved[i]),
-            _mpe(program, model.program_text_, door, kinds, model.knowledge)))
+            _mpe(program, joint, door, hidden, model.knowledge)))
     return result
 
 
@@ -216,24 +218,23 @@ class MostProbable:
     """P(these values together | the door's features)."""
 
 
-def _mpe(program: Program, text: str, door, kinds: tuple[str, ...],
+def _mpe(program: Program, joint: BatchQuery, door, hidden: list[str],
          knowledge: str) -> MostProbable | None:
-    """The engine's MPE (``Program.mpe``) over the hidden atoms, given the observed
-    features, with the probability of its values together.  It may differ from
-    the separate most probable action and point: it is the best joint world.
-    Under noise the door's evidence is a likelihood over feature combinations,
-    whose MPE needs the virtual-evidence program compiled whole (tens of
-    seconds for ``door.pl``): None then."""
+    """The engine's MPE (``Program.mpe``) over the ``hidden`` atoms, given the
+    observed features, with the probability of its values together (from
+    ``joint``, whose observable atoms are the features and the hidden atoms).
+    It may differ from the separate most probable action and point: it is the
+    best joint world.  Under noise the door's evidence is a likelihood over
+    feature combinations, whose MPE needs the virtual-evidence program compiled
+    whole (tens of seconds for ``door.pl``): None then."""
     if isinstance(door, np.ndarray):
         return None
     observed = {atom: bool(value) for atom, value in door.items() if value is not None}
-    hidden = [*(atom_text("kind", k) for k in kinds), *ACTION_ATOMS, *POINT_ATOMS]
     world = program.mpe(evidence=observed, queries=hidden, knowledge=knowledge)
     true = [atom for atom, value in world.queries.items() if value]
-    together = Program.from_string(f"{text}\n'$doorlog_mpe' :- {', '.join(true)}.\n")
-    probability = together.query(["'$doorlog_mpe'"], evidence=observed, knowledge=knowledge)
+    given, together = joint.joint_probabilities([observed, observed | dict.fromkeys(true, True)])
     return MostProbable({atom.split("(", 1)[0]: atom[atom.index("(") + 1:-1] for atom in true},
-                        float(next(iter(probability.values()))))
+                        float(together[0] / given[0]))
 
 
 def _door_evidence(table, model, likelihood, answers, i: int):
