@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from doorlog import Program
 from doorlog.kc.bdd import BDD
 from doorlog.kc.bdd_compiler import bdd_to_nnf
+from doorlog.kc.flat import FlatCircuit
 from doorlog.kc.nnf import AND, LIT_FALSE, OR
 from doorlog.lfi import learn
 
@@ -39,7 +40,7 @@ weights = st.floats(0.0, 1.0, allow_nan=False)
 def test_batched_counts_and_marginals_match_the_bdd(case, data):
     bdd, f, n = case
     nnf, roots = bdd_to_nnf(bdd, {"f": f}, n)
-    flat = nnf.flatten(roots, n)
+    flat = FlatCircuit.from_nnf(nnf, roots, n)
     rows = data.draw(st.integers(1, 4))
     w1 = np.array(data.draw(st.lists(st.lists(weights, min_size=n, max_size=n),
                                      min_size=rows, max_size=rows)))
@@ -84,7 +85,7 @@ def test_bdd_to_nnf_is_smooth_decomposable_deterministic(case):
             scopes = [variables(nnf, k) for k in kids]
             assert sum(map(len, scopes)) == len(set().union(*scopes))
     # determinism: the model count equals the BDD's (no model counted twice)
-    flat = nnf.flatten(roots, n)
+    flat = FlatCircuit.from_nnf(nnf, roots, n)
     ones = np.ones((1, n))
     assert flat.wmc_batch(ones, ones)[0] == pytest.approx(bdd.sat_count(f, n), rel=1e-12)
 
@@ -94,7 +95,7 @@ def test_counts_far_below_the_smallest_float_stay_exact_in_log_space():
     xs = [bdd.var(bdd.add_var()) for _ in range(1000)]
     f = bdd.conjoin(xs)
     nnf, roots = bdd_to_nnf(bdd, {"f": f}, 1000)
-    flat = nnf.flatten(roots, 1000)
+    flat = FlatCircuit.from_nnf(nnf, roots, 1000)
     w1 = np.full((2, 1000), 0.1)
     log_z = flat.wmc_batch(w1, root="f", log=True)
     assert math.exp(log_z[0]) == 0.0  # 1e-1000: zero in plain floats

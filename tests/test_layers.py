@@ -191,6 +191,17 @@ def test_the_door_modules_and_the_clis_import_each_other_one_way() -> None:
                           "doorlog.output")) == []
 
 
+def test_no_module_imports_back_a_module_that_imports_it() -> None:
+    """Everywhere, lazy imports included; a package's ``__init__`` and its own
+    modules excepted (it re-exports them, or imports them to register what
+    they define, as the builtins do)."""
+    def package_and_member(cycle: list[str]) -> bool:
+        members = sorted(set(cycle))
+        return len(members) == 2 and members[1].startswith(members[0] + ".")
+
+    assert [c for c in import_cycles(("doorlog",)) if not package_and_member(c)] == []
+
+
 def test_an_import_cycle_is_found(tmp_path: pathlib.Path) -> None:
     door = tmp_path / "doorlog" / "door"
     door.mkdir(parents=True)

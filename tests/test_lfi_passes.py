@@ -20,6 +20,7 @@ from hypothesis import given, settings
 from test_lfi import random_task
 
 from doorlog import DoorlogError, Program
+from doorlog.kc.flat import FlatCircuit
 from doorlog.kc.nnf import NNF
 from doorlog.kc.plain import PlainCircuit
 from doorlog.lfi import learn
@@ -139,7 +140,7 @@ def test_the_plain_circuit_matches_the_flat_one_row_by_row():
         assert m == pytest.approx([(b * a + (1 - b) * a * c) / count, b / count,
                                    (b * c + (1 - b) * a * c) / count], rel=1e-12)
     assert log_z[-1] == -math.inf and all(math.isnan(v) for v in marginals[-1])
-    flat = nnf.flatten({"f": either}, 3)
+    flat = FlatCircuit.from_nnf(nnf, {"f": either}, 3)
     flat_z, flat_m = flat.log_marginals(np.array(log1), np.array(log0), flat.roots["f"])
     assert log_z[:-1] == pytest.approx(list(flat_z[:-1]), rel=1e-15)
     assert np.allclose(marginals[:-1], flat_m[:-1], rtol=1e-15, atol=0.0)

@@ -107,8 +107,10 @@ class Circuit(ABC):
         numpy is imported here, not at the top: a plain ``doorlog query`` never
         needs it, and importing it would double the command's start-up time.
         """
+        from doorlog.kc.flat import FlatCircuit
+
         nnf, roots = self.to_nnf()
-        return nnf.flatten(roots, self.formula.variable_count)
+        return FlatCircuit.from_nnf(nnf, roots, self.formula.variable_count)
 
     def checked_weights(self, weights: Weights | None) -> Weights:
         """``weights`` (the formula's own if None), one (false, true) pair per variable."""

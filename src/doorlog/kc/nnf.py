@@ -2,9 +2,9 @@
 
 :class:`NNF` builds a hash-consed DAG of literal, AND and OR nodes; node ids
 are ints in creation order, so children always have smaller ids than their
-parents.  :meth:`NNF.flatten` freezes the part below some named roots into a
-:class:`~doorlog.kc.flat.FlatCircuit` (numpy arrays) that evaluates a whole
-batch of weight vectors at once.  The BDD compiler converts its decision
+parents.  :meth:`doorlog.kc.flat.FlatCircuit.from_nnf` freezes the part
+below some named roots into numpy arrays that evaluate a whole batch of
+weight vectors at once.  The BDD compiler converts its decision
 nodes to NNF; the d-DNNF compiler builds NNF directly.
 
 The empty AND is true and the empty OR is false.  ``conjoin`` and
@@ -28,8 +28,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 from doorlog.errors import InvalidArgument
 from doorlog.kc.bdd.walk import dot_escape
 
-if TYPE_CHECKING:  # numpy is imported on first flattening
-    from doorlog.kc.flat import FlatCircuit
+if TYPE_CHECKING:
     from doorlog.kc.semiring import Semiring
 
 T = TypeVar("T")
@@ -147,12 +146,6 @@ class NNF:
             graph.add_node(node, **attributes)
             graph.add_edges_from((node, child) for child in self.children[node])
         return graph
-
-    def flatten(self, roots: Mapping[str, int], num_vars: int) -> FlatCircuit:
-        """The circuit below ``roots`` as numpy arrays, for batched evaluation."""
-        from doorlog.kc.flat import FlatCircuit
-
-        return FlatCircuit.from_nnf(self, roots, num_vars)
 
     def to_dot(self, roots: Mapping[str, int], names: list[str]) -> str:
         """Graphviz text: gates as ∧/∨, literals by variable name."""

@@ -24,18 +24,15 @@ import uuid
 from collections.abc import Hashable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from doorlog.batch import BatchQuery
 from doorlog.errors import DoorlogError
 from doorlog.kc.flat import FlatCircuit
+from doorlog.lfi.examples import Skipped, impossible_example
 from doorlog.lfi.groups import Counts, ExampleGroup
 from doorlog.lfi.parameters import Disjunction
-
-if TYPE_CHECKING:
-    from doorlog.lfi.learner import Skipped
 
 EXTRA = "pip install 'doorlog[distributed]'"
 
@@ -185,8 +182,6 @@ class DaskEStep:
 
     def __call__(self, groups, disjunctions: Mapping[Hashable, Disjunction],
                  strict: bool) -> tuple[Counts, list[ExampleGroup], list[Skipped]]:
-        from doorlog.lfi.learner import impossible_example
-
         skipped: list[Skipped] = []
         while True:
             values = {i: p.value for i, p in self._parameters.items()}

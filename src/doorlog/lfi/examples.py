@@ -18,11 +18,28 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from doorlog.errors import DoorlogError, InvalidFileError, Location
+from doorlog.errors import DoorlogError, InconsistentEvidenceError, InvalidFileError, Location
 from doorlog.parser import parse_program, parse_term
 from doorlog.terms import Term, Term_, is_ground
 
 VALUES = {"true": True, "false": False}
+
+
+@dataclass(frozen=True)
+class Skipped:
+    """An example left out because it has probability 0 under the model."""
+
+    example: str
+    """Its name: ``file:line`` or ``example N``."""
+    reason: str
+    """Which observation makes it impossible, e.g. ``\\+d has probability 0 given a``."""
+
+
+def impossible_example(name: str, why: str, strict: bool) -> Skipped:
+    """An example of probability 0: skipped, or under ``strict`` an error."""
+    if strict:
+        raise InconsistentEvidenceError(f"Example {name} is impossible: {why}")
+    return Skipped(name, why)
 
 
 @dataclass(frozen=True)

@@ -32,7 +32,13 @@ from doorlog.compilation.cache import CircuitCache
 from doorlog.errors import DoorlogError, InconsistentEvidenceError, UnknownClause, UsageError
 from doorlog.grounding.engine import Grounder
 from doorlog.grounding.ground_program import CERTAIN
-from doorlog.lfi.examples import Example, examples_from_mappings, read_examples
+from doorlog.lfi.examples import (
+    Example,
+    Skipped,
+    examples_from_mappings,
+    impossible_example,
+    read_examples,
+)
 from doorlog.lfi.groups import Counts, ExampleGroup
 from doorlog.lfi.parameters import Disjunction, Parameter, Tunables, learnt_text, normalise
 from doorlog.lfi.passes import BACKENDS, Mask
@@ -41,16 +47,6 @@ from doorlog.program import Program
 from doorlog.terms import Term
 
 Progress = Callable[[int, float], None]
-
-
-@dataclass(frozen=True)
-class Skipped:
-    """An example left out because it has probability 0 under the model."""
-
-    example: str
-    """Its name: ``file:line`` or ``example N``."""
-    reason: str
-    """Which observation makes it impossible, e.g. ``\\+d has probability 0 given a``."""
 
 
 @dataclass
@@ -289,13 +285,6 @@ def _uncertain(values: dict[Term, bool], literal: dict, example: Example,
 
 def _literal_text(atom: Term, value: bool) -> str:
     return str(atom) if value else f"\\+{atom}"
-
-
-def impossible_example(name: str, why: str, strict: bool) -> Skipped:
-    """An example of probability 0: skipped, or under ``strict`` an error."""
-    if strict:
-        raise InconsistentEvidenceError(f"Example {name} is impossible: {why}")
-    return Skipped(name, why)
 
 
 def _expectations(groups: list[ExampleGroup], disjunctions: Mapping[Hashable, Disjunction],
