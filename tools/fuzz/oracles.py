@@ -14,7 +14,9 @@
 4. *Round trip*: printing the parsed clauses with ``str(term)`` and parsing
    them again gives the same clauses (up to variable names).
 5. *ProbLog* (when installed; see ``problog.py``): on generated programs,
-   doorlog's answers (or its error) are ProbLog 2.3's.
+   doorlog's answers (or its error) are ProbLog 2.3's, except where ProbLog
+   rejects with ``NegativeCycle`` a program the enumeration stratified
+   (README, Known differences), which is counted instead.
 
 Each check returns ``Failure`` records; ``Failure.signature`` groups them into
 candidate bugs (numbers and quoted parts of the message left out).
@@ -141,6 +143,14 @@ def roundtrip(reply: dict) -> list[Failure]:
     if reply["parsed"] and not reply["same"]:
         return [Failure("roundtrip", "roundtrip", "differ", reply["detail"])]
     return []
+
+
+def known_problog_rejection(run: ProblogRun, expected: Expected | None) -> bool:
+    """ProbLog's ``NegativeCycle`` on a program that the enumeration's own strata
+    accept: ProbLog rejects some stratified programs with a negation inside an
+    unrelated positive cycle, and oracle 3 checks doorlog's answers there."""
+    return expected is not None and run.answers is None and run.error.startswith(
+        "NegativeCycle")
 
 
 def problog(run: ProblogRun, reply: dict) -> list[Failure]:
