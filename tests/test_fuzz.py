@@ -192,15 +192,17 @@ def test_the_problog_oracle_fails_on_planted_faults():
     assert oracles.problog(ProblogRun(None, "timeout"), ours) == []
 
 
-def test_problog_rejecting_a_program_the_enumeration_stratified_is_known_not_failed():
+def test_problog_failing_on_a_program_the_enumeration_answers_is_known_not_failed():
     rejected = ProblogRun(None, "NegativeCycle: Negative cycle detected at 21:15.")
-    stratified = Expected(inconsistent=False, answers={"f7": 0.0}, per_query=[{"f7": 0.0}],
-                          worlds=1728, choices=9)
-    assert oracles.known_problog_rejection(rejected, stratified)
-    assert not oracles.known_problog_rejection(rejected, None)    # no reference: a failure
+    crashed = ProblogRun(None, "AssertionError", crashed=True)
+    answered = Expected(inconsistent=False, answers={"f7": 0.0}, per_query=[{"f7": 0.0}],
+                        worlds=1728, choices=9)
+    assert oracles.known_problog_failure(rejected, answered)
+    assert oracles.known_problog_failure(crashed, answered)
+    assert not oracles.known_problog_failure(rejected, None)    # no reference: a failure
     assert oracles.problog(rejected, {"answers": {"f7": 0.0}})[0].kind == "outcome"
-    assert not oracles.known_problog_rejection(ProblogRun(None, "UnknownClause: x"), stratified)
-    assert not oracles.known_problog_rejection(ProblogRun({"f7": 0.0}), stratified)
+    assert not oracles.known_problog_failure(ProblogRun(None, "UnknownClause: x"), answered)
+    assert not oracles.known_problog_failure(ProblogRun({"f7": 0.0}), answered)
 
 
 # --- the fixed-seed campaign ----------------------------------------------------------

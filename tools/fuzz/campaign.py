@@ -241,8 +241,8 @@ def run_programs(settings: Settings, recorder: Recorder,
                 run = run_problog(settings.problog, source.text, settings.problog_timeout)
                 counts["runs: problog"] += 1
                 counts["problog timeouts"] += run.error == "timeout"
-                if oracles.known_problog_rejection(run, source.expected):
-                    counts["ProbLog NegativeCycle on stratified programs"] += 1
+                if oracles.known_problog_failure(run, source.expected):
+                    counts["ProbLog rejects or crashes where the enumeration answers"] += 1
                 else:
                     failures += oracles.problog(run, replies["api-bdd"])
             if settings.problog and any(f.oracle == "hang" for f in failures) and \

@@ -15,8 +15,8 @@
    them again gives the same clauses (up to variable names).
 5. *ProbLog* (when installed; see ``problog.py``): on generated programs,
    doorlog's answers (or its error) are ProbLog 2.3's, except where ProbLog
-   rejects with ``NegativeCycle`` a program the enumeration stratified
-   (README, Known differences), which is counted instead.
+   rejects with ``NegativeCycle`` (README, Known differences) or crashes on a
+   program the enumeration answers, which is counted instead.
 
 Each check returns ``Failure`` records; ``Failure.signature`` groups them into
 candidate bugs (numbers and quoted parts of the message left out).
@@ -145,12 +145,13 @@ def roundtrip(reply: dict) -> list[Failure]:
     return []
 
 
-def known_problog_rejection(run: ProblogRun, expected: Expected | None) -> bool:
-    """ProbLog's ``NegativeCycle`` on a program that the enumeration's own strata
-    accept: ProbLog rejects some stratified programs with a negation inside an
-    unrelated positive cycle, and oracle 3 checks doorlog's answers there."""
-    return expected is not None and run.answers is None and run.error.startswith(
-        "NegativeCycle")
+def known_problog_failure(run: ProblogRun, expected: Expected | None) -> bool:
+    """ProbLog gives no answer to a program the enumeration answers: it rejects
+    it with ``NegativeCycle`` (some stratified programs with a negation inside
+    an unrelated positive cycle: README, Known differences), or it crashes on an
+    exception of its own.  Oracle 3 checks doorlog's answers there."""
+    return expected is not None and run.answers is None and (
+        run.crashed or run.error.startswith("NegativeCycle"))
 
 
 def problog(run: ProblogRun, reply: dict) -> list[Failure]:
