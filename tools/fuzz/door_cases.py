@@ -251,8 +251,10 @@ class DoorCases:
         return self._cli("door-model", argv, files, "model.pl")
 
     def experiment(self, rng: random.Random) -> Case:
+        # Splits cost about 0.2 s each on 14 doors: 100 of them (seed S11, door cases 203
+        # and 297) took 19 s, a run of the budget's twice, not a hang.
         files = {"doors.csv": {"text": "\n".join(self.csv_lines[: rng.randint(1, 14)]) + "\n"}}
-        splits = rng.choice(["-1", "0", "1", "2", "3", "100", "x", "99999999999999999999"])
+        splits = rng.choice(["-1", "0", "1", "2", "3", "12", "x", "99999999999999999999"])
         argv = ["experiment", "--data", "doors.csv", "--splits", splits,
                 "--seed", rng.choice(["0", "-1", str(2**70)])]
         fault = "splits below 1" if splits.lstrip("-").isdigit() and int(splits) < 1 else ""
