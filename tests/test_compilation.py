@@ -10,7 +10,11 @@ import pytest
 from doorlog import InvalidArgument, Program
 from doorlog.compilation import Attempt, CircuitCache, Portfolio, formula_for
 from doorlog.compilation.portfolio import PLAIN, PROBES
-from doorlog.compilation.translate import inline_conjunctions
+from doorlog.compilation.translate import (
+    cyclic_atoms,
+    factor_common_literals,
+    inline_conjunctions,
+)
 from doorlog.errors import CompileLimitError
 from doorlog.grounding.engine import Grounder
 from doorlog.grounding.ground_program import GroundProgram
@@ -147,9 +151,40 @@ def test_only_one_body_atoms_used_once_positively_and_off_cycles_are_spliced() -
         17: [(8, 18)],          # on a cycle with 18
         18: [(17,)],
     }
-    result = inline_conjunctions(definitions, kept={10, 16})
+    result = inline_conjunctions(definitions, {10, 16}, cyclic_atoms(definitions))
     assert result == {10: [(1, 2, 3, 15)], 13: [(4,), (5,)], 14: [(6,)], 15: [(7,)],
                       16: [(13, -14, 15, 17)], 17: [(8, 18)], 18: [(17,)]}
+
+
+def or_chain_text(k: int) -> str:
+    """A recursion after a choice of alternatives: p(1) needs s(N) or e(N) at every N."""
+    return (f"0.5::s(N) :- between(1, {k}, N). 0.5::e(N) :- between(1, {k}, N)."
+            f" p(N) :- N > {k}. p(N) :- N =< {k}, (s(N) ; e(N)), M is N + 1, p(M).")
+
+
+@pytest.mark.parametrize("knowledge", ["bdd", "ddnnf"])
+def test_a_chain_of_alternatives_is_one_conjunction_built_in_linear_size(knowledge: str) -> None:
+    """Unfactored, p(M) was in both bodies of p(N), never spliced, and each link's BDD
+    was built apart below the last: 270,599 BDD nodes for K=300."""
+    program, nodes, (lit,) = ground(or_chain_text(300), "p(1)")
+    formula = formula_for(program, nodes, {"q": (lit,)})
+    assert len(formula.definitions[lit]) == 1 and len(formula.definitions[lit][0]) == 300
+    circuit = compile(formula, knowledge, node_limit=5_000)
+    assert circuit.wmc("q") == pytest.approx(0.75 ** 300, rel=1e-12)
+
+
+def test_the_literals_every_body_shares_are_factored_out() -> None:
+    definitions = {
+        10: [(1, 11, 2), (3, 11, 1)],   # 1 and 11 in both: 10 :- 1, 11, new; new :- 2 | 3
+        11: [(4,), (5,)],               # nothing shared
+        12: [(6, -7), (6,), (6, 8)],    # a body of shared literals only absorbs the rest
+        13: [(9,)],                     # one body
+        14: [(1, 15), (2, 15)],         # on a cycle with 15: left as it is
+        15: [(14,), (3,)],
+    }
+    assert factor_common_literals(definitions, cyclic_atoms(definitions), first_free=100) == {
+        10: [(1, 11, 100)], 100: [(2,), (3,)], 11: [(4,), (5,)], 12: [(6,)], 13: [(9,)],
+        14: [(1, 15), (2, 15)], 15: [(14,), (3,)]}
 
 
 def test_past_the_budget_the_other_compiler_answers_and_past_both_a_clean_error() -> None:

@@ -83,9 +83,13 @@ class CircuitCache:
 
 def structure(formula: Formula, nodes: list[int]) -> Structure:
     """Everything of a formula a circuit depends on (not its weights), with each
-    node numbered by its place in ``nodes``: programs ground in another order
-    (examples met in another order) have the same structure."""
+    node numbered by its place in ``nodes``, and each atom the translation added
+    (:func:`~doorlog.compilation.translate.factor_common_literals`) after them,
+    in its definitions' order: programs ground in another order (examples met
+    in another order) have the same structure."""
     place = {node: i + 1 for i, node in enumerate(nodes)}
+    for atom in formula.definitions:
+        place.setdefault(atom, len(place) + 1)
 
     def renumbered(lits: Iterable[int]) -> tuple[int, ...]:
         return tuple(place[lit] if lit > 0 else -place[-lit] for lit in lits)

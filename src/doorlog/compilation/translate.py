@@ -90,7 +90,9 @@ def formula_for(program: GroundProgram, nodes: list[int], roots: dict[str, Body]
                    if node not in program.choices}
     keep = set(map(abs, observed)) | set(map(abs, kept)) | {
         abs(lit) for lits in roots.values() for lit in lits}
-    formula.definitions = inline_conjunctions(definitions, keep)
+    cyclic = cyclic_atoms(definitions)
+    factored = factor_common_literals(definitions, cyclic, program.size + 1)
+    formula.definitions = inline_conjunctions(factored, keep, cyclic)
     starts = [abs(lit) for lit in observed] or [
         abs(lit) for lits in roots.values() for lit in lits]
     choices = choice_order(program, nodes, starts, order)
@@ -109,8 +111,51 @@ def formula_for(program: GroundProgram, nodes: list[int], roots: dict[str, Body]
     return formula
 
 
-def inline_conjunctions(definitions: dict[int, list[Body]],
-                        kept: set[int]) -> dict[int, list[Body]]:
+def cyclic_atoms(definitions: dict[int, list[Body]]) -> set[int]:
+    """The atoms on a cycle of ``definitions``."""
+    return {atom for unit in strongly_connected_atoms(definitions)
+            if is_cyclic(definitions, unit) for atom in unit}
+
+
+def factor_common_literals(definitions: dict[int, list[Body]], cyclic: set[int],
+                           first_free: int) -> dict[int, list[Body]]:
+    """``definitions`` with the literals all of an acyclic atom's bodies share taken out.
+
+    ``h :- a, x. h :- a, y.`` becomes ``h :- a, h'.`` and ``h' :- x. h' :- y.``,
+    the new atoms numbered from ``first_free``; a body of common literals
+    only absorbs the others (``h :- a. h :- a, x.`` is ``h :- a.``).  Why: a
+    recursion after a choice of alternatives (``p(N) :- s(N), p(M).`` and
+    ``p(N) :- e(N), p(M).``, what ``(s(N) ; e(N)), p(M)`` grounds to) uses
+    ``p(M)`` in two bodies, so it is never spliced, and every link of the
+    chain was compiled on its own, each rebuilding the BDD below it;
+    factored, ``p(M)`` has one body and one use, and
+    :func:`inline_conjunctions` makes the chain one body.  ``(a ∧ x) ∨ (a ∧ y)
+    = a ∧ (x ∨ y)`` keeps the least model, and each new atom is used once,
+    positively, off every cycle, so no stratum changes.  The ``cyclic`` atoms
+    keep their bodies: their equations are the same functions either way, and
+    the BDD compiler places an atom's variable by the choices its bodies test.
+    """
+    result: dict[int, list[Body]] = {}
+    fresh = first_free
+    for atom, bodies in definitions.items():
+        common = set(bodies[0]).intersection(*bodies[1:]) \
+            if len(bodies) > 1 and atom not in cyclic else set()
+        if not common:
+            result[atom] = bodies
+            continue
+        shared = tuple(lit for lit in bodies[0] if lit in common)
+        rests = [tuple(lit for lit in body if lit not in common) for body in bodies]
+        if () in rests:
+            result[atom] = [shared]
+            continue
+        result[atom] = [(*shared, fresh)]
+        result[fresh] = rests
+        fresh += 1
+    return result
+
+
+def inline_conjunctions(definitions: dict[int, list[Body]], kept: set[int],
+                        cyclic: set[int]) -> dict[int, list[Body]]:
     """``definitions`` with every atom of one body, used once and positively, spliced in.
 
     Such an atom is a conjunction that only its one user needs, so its user's
@@ -119,8 +164,9 @@ def inline_conjunctions(definitions: dict[int, list[Body]],
     ``s(N)`` under ``p(N-1)`` in the order, the conjunction costs the size of
     ``p(N-1)``, quadratic in all; spliced, the chain is one body of K
     literals, which the compilers conjoin in a balanced tree.  Unfolding a
-    conjunction keeps the least model; atoms on a cycle, atoms in ``kept``
-    (the roots' and observed atoms) and negated atoms are never spliced.
+    conjunction keeps the least model; atoms on a cycle (``cyclic``), atoms
+    in ``kept`` (the roots' and observed atoms) and negated atoms are never
+    spliced.
     Invariant: each spliced literal ends in exactly one body, so the result
     is no bigger than the input.
     """
@@ -132,8 +178,6 @@ def inline_conjunctions(definitions: dict[int, list[Body]],
                 uses[abs(lit)] = uses.get(abs(lit), 0) + 1
                 if lit < 0:
                     negated.add(-lit)
-    cyclic = {atom for unit in strongly_connected_atoms(definitions)
-              if is_cyclic(definitions, unit) for atom in unit}
     spliced = {atom for atom, bodies in definitions.items()
                if len(bodies) == 1 and uses.get(atom) == 1 and atom not in negated
                and atom not in kept and atom not in cyclic}
