@@ -20,7 +20,8 @@ The families (``--family``): the issue's probabilistic ``chain``,
 two reproducers (``b20``, size: the reproducer's number), B23's reproducer
 (``b23``), the chain with its top observed (``evidence_chain``), B25's
 reproducer (``b25``, a formula the BDD finds easy and the d-DNNF hard: run it
-with ``--knowledge ddnnf``), and the ``../shared/bench/gen.py`` families
+with ``--knowledge ddnnf``), a chain of alternatives ``(s(N) ; e(N)), p(M)``
+with its top observed false (``or_chain``), and the ``../shared/bench/gen.py`` families
 (``grid``, ``ladder``, ``smokers``, ``nb``) at a few sizes.  ``--knowledge``
 picks the compiler doorlog is asked for (``-k``); ProbLog runs its default.
 """
@@ -101,6 +102,13 @@ def evidence_chain(k: int) -> str:
             f"p(N) :- N > 0, s(N), M is N-1, p(M).\nevidence(p({k})).\nquery(s(1)).\n")
 
 
+def or_chain(k: int) -> str:
+    """A recursion after a choice of alternatives, its top observed false."""
+    return (f"0.5::s(N) :- between(1, {k}, N).\n0.5::e(N) :- between(1, {k}, N).\n"
+            f"p(N) :- N > {k}.\np(N) :- N =< {k}, (s(N) ; e(N)), M is N + 1, p(M).\n"
+            "evidence(\\+p(1)).\nquery(s(1)).\n")
+
+
 FAMILIES: dict[str, tuple[Callable[[int], str] | None, list[int]]] = {
     "chain": (chain, [300, 1000, 3000, 10000]),
     "member": (member, [80, 300, 1000, 10000]),
@@ -111,6 +119,7 @@ FAMILIES: dict[str, tuple[Callable[[int], str] | None, list[int]]] = {
     "b23": (b23, [1]),
     "evidence_chain": (evidence_chain, [1000, 10000]),
     "b25": (b25, [1]),
+    "or_chain": (or_chain, [300, 1000, 10000]),
     "grid": (None, [4, 5]),
     "ladder": (None, [14, 40]),
     "smokers": (None, [22, 30]),
