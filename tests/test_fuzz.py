@@ -11,7 +11,9 @@
   quietly shrink to nothing).
 - The bugs the harness found (tools/fuzz/BUGS.md, ``B<n>``): each fixed
   one pinned by its reproducer with the value worked out by hand, each open
-  one a strict xfail naming its id, which passes loudly once it is fixed.
+  one a strict xfail naming its id, which passes loudly once it is fixed --
+  but B26, a slowness within a factor of two of ProbLog's, for which a time
+  budget would pass or fail with the machine's load.
 """
 
 from __future__ import annotations
@@ -220,8 +222,9 @@ CONSTRUCTS = [
 
 
 def unexplained(recorder: Recorder) -> list[dict]:
-    """Every failure of a CI run, with its input.  No bug of tools/fuzz/BUGS.md is
-    open, so none is explained away: a fixed bug that comes back fails the CI."""
+    """Every failure of a CI run, with its input.  None is explained away: a fixed
+    bug of tools/fuzz/BUGS.md that comes back fails the CI (the one open bug, B26,
+    needs a 20,000-deep list, far beyond the CI's small programs)."""
     return [failure.to_dict() | where | {"input": text[:300]}
             for failure, where, text in recorder.kept]
 
