@@ -10,14 +10,11 @@ import pytest
 from doorlog import InvalidArgument, Program
 from doorlog.compilation import Attempt, CircuitCache, Portfolio, formula_for
 from doorlog.compilation.portfolio import PLAIN, PROBES
-from doorlog.compilation.translate import (
-    cyclic_atoms,
-    factor_common_literals,
-    inline_conjunctions,
-)
+from doorlog.compilation.translate import factor_common_literals, inline_conjunctions
 from doorlog.errors import CompileLimitError
 from doorlog.grounding.engine import Grounder
 from doorlog.grounding.ground_program import GroundProgram
+from doorlog.kc.analysis import cyclic_atoms
 from doorlog.kc.bdd_compiler import BDDCircuit
 from doorlog.kc.circuit import compile
 from doorlog.kc.ddnnf import DDNNFCircuit

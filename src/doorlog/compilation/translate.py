@@ -32,7 +32,7 @@ from typing import NamedTuple
 
 from doorlog.compilation.orders import breadth_first, choice_order
 from doorlog.grounding.ground_program import GroundProgram
-from doorlog.kc.analysis import is_cyclic, strongly_connected_atoms
+from doorlog.kc.analysis import cyclic_atoms
 from doorlog.kc.formula import Body, Formula
 
 NO_REMAINDER = 1e-12
@@ -109,12 +109,6 @@ def formula_for(program: GroundProgram, nodes: list[int], roots: dict[str, Body]
         for atom in after.get(i, []):
             _add_indicator(formula, atom)
     return formula
-
-
-def cyclic_atoms(definitions: dict[int, list[Body]]) -> set[int]:
-    """The atoms on a cycle of ``definitions``."""
-    return {atom for unit in strongly_connected_atoms(definitions)
-            if is_cyclic(definitions, unit) for atom in unit}
 
 
 def factor_common_literals(definitions: dict[int, list[Body]], cyclic: set[int],

@@ -77,6 +77,12 @@ def is_cyclic(definitions: Definitions, unit: Sequence[int]) -> bool:
                                 for lit in body)
 
 
+def cyclic_atoms(definitions: Definitions) -> set[int]:
+    """The atoms on a cycle of ``definitions``."""
+    return {atom for unit in strongly_connected_atoms(definitions)
+            if is_cyclic(definitions, unit) for atom in unit}
+
+
 def check_positive(definitions: Definitions, unit: Collection[int]) -> None:
     """Raise ``NegativeCycle`` if an atom of ``unit`` uses the negation of one.
 
